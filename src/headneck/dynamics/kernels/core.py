@@ -74,24 +74,6 @@ def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, error_model="numpy")
-def _axis_rot(u, th, out):
-    """Rotation matrix of angle ``th`` (rad) about the unit axis ``u`` (Rodrigues)."""
-    s = math.sin(th)
-    c = math.cos(th)
-    t = 1.0 - c
-    x, y, z = u[0], u[1], u[2]
-    out[0, 0] = c + t * x * x
-    out[0, 1] = t * x * y - s * z
-    out[0, 2] = t * x * z + s * y
-    out[1, 0] = t * x * y + s * z
-    out[1, 1] = c + t * y * y
-    out[1, 2] = t * y * z - s * x
-    out[2, 0] = t * x * z - s * y
-    out[2, 1] = t * y * z + s * x
-    out[2, 2] = c + t * z * z
-
-
 @njit(cache=True, inline="always", error_model="numpy")
 def _axis_rot9(x, y, z, th):
     """Rodrigues rotation of angle th about the unit axis (x, y, z), row-major 9-tuple."""
@@ -124,22 +106,6 @@ def _mul9(a, b):
             a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
 
 
-@njit(cache=True, error_model="numpy")
-def _quat_rot(q0, q1, q2, q3, out):
-    """Rotation matrix of the (normalised here) quaternion [w, x, y, z]."""
-    n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-    w, x, y, z = q0 / n, q1 / n, q2 / n, q3 / n
-    out[0, 0] = 1 - 2 * (y * y + z * z)
-    out[0, 1] = 2 * (x * y - w * z)
-    out[0, 2] = 2 * (x * z + w * y)
-    out[1, 0] = 2 * (x * y + w * z)
-    out[1, 1] = 1 - 2 * (x * x + z * z)
-    out[1, 2] = 2 * (y * z - w * x)
-    out[2, 0] = 2 * (x * z - w * y)
-    out[2, 1] = 2 * (y * z + w * x)
-    out[2, 2] = 1 - 2 * (x * x + y * y)
-
-
 @njit(cache=True, inline="always", error_model="numpy")
 def quat_to_rotvec(q0, q1, q2, q3, out):
     """Rotation vector (rad) of a quaternion [w, x, y, z], shortest rotation (|phi| <= pi)."""
@@ -155,31 +121,6 @@ def quat_to_rotvec(q0, q1, q2, q3, out):
     out[0] = f * x
     out[1] = f * y
     out[2] = f * z
-
-
-@njit(cache=True, error_model="numpy")
-def _interp(xs, ys, n, x, linear_extrap):
-    """Piecewise-linear curve value at ``x`` (first ``n`` points of xs/ys)."""
-    if n == 1:
-        return ys[0]
-    if x <= xs[0]:
-        if linear_extrap:
-            return ys[0] + (ys[1] - ys[0]) / (xs[1] - xs[0]) * (x - xs[0])
-        return ys[0]
-    if x >= xs[n - 1]:
-        if linear_extrap:
-            return ys[n - 1] + (ys[n - 1] - ys[n - 2]) / (xs[n - 1] - xs[n - 2]) * (x - xs[n - 1])
-        return ys[n - 1]
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if xs[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    f = (x - xs[lo]) / (xs[hi] - xs[lo])
-    return ys[lo] + f * (ys[hi] - ys[lo])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -232,7 +173,8 @@ def _point_world_k(R, p, v, b, pt_r, k, Pp, Vp):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _interp_row(cx, cy, ci, n, x, linear_extrap):
-    """_interp on row ci of the curve tables (no array views)."""
+    """Piecewise-linear value at x of row ci of the curve tables (first n points); beyond the
+    ends constant, or linearly extrapolated when ``linear_extrap`` (no array views)."""
     if n == 1:
         return cy[ci, 0]
     if x <= cx[ci, 0]:
@@ -424,12 +366,13 @@ def _restraint(rest, row, th, thd, curve_x, curve_y, curve_n):
     """
     k1 = rest[row, RS_K1]
     k3 = rest[row, RS_K3]
-    M = -(k1 * th + k3 * th * th * th) - rest[row, RS_C] * thd
-    pe = 0.5 * k1 * th * th + 0.25 * k3 * th ** 4
+    th2 = th * th
+    M = -(k1 * th + k3 * th2 * th) - rest[row, RS_C] * thd
+    pe = (0.5 * k1 + 0.25 * k3 * th2) * th2
     if rest[row, RS_EXT] > 0.0:
         ci = int(rest[row, RS_CURVE])
         if ci >= 0:
-            Ml = _interp(curve_x[ci], curve_y[ci], curve_n[ci], th, True)
+            Ml = _interp_row(curve_x, curve_y, ci, curve_n[ci], th, True)
             hy = rest[row, RS_HYST]
             if hy > 0.0:
                 # loading: th*thd > 0 (moving away from neutral) -> factor 1; unloading -> 1-hy
@@ -482,7 +425,7 @@ def _muscle_force(pp, ie, l, ldot, act):
     return fmax * (act * fl * fv + fpe)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
     """State derivative ``xd`` (same layout as ``x``) at time t (s).
 
@@ -661,7 +604,7 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
             # S qdd joins the velocity-product term, and the joint is rigid for the ABA
             for j in range(nd):
                 ci = pres_curve[vidx[i] + j]
-                qdd = _interp(curve_x[ci], curve_y[ci], curve_n[ci], t, False)
+                qdd = _interp_row(curve_x, curve_y, ci, curve_n[ci], t, False)
                 xd[vi + j] = qdd
                 for k in range(6):
                     cb[i, k] += S[i, k, j] * qdd
@@ -784,10 +727,10 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
         bq = ext_int[ie, 0]
         # force (N) at the body point ext_par[ie] and moment (N*m); frame 0 world, 1 body
         for k in range(3):
-            V1[k] = _interp(curve_x[ext_int[ie, 2 + k]], curve_y[ext_int[ie, 2 + k]],
-                            curve_n[ext_int[ie, 2 + k]], t, False)
-            V2[k] = _interp(curve_x[ext_int[ie, 5 + k]], curve_y[ext_int[ie, 5 + k]],
-                            curve_n[ext_int[ie, 5 + k]], t, False)
+            c1_ = ext_int[ie, 2 + k]
+            c2_ = ext_int[ie, 5 + k]
+            V1[k] = _interp_row(curve_x, curve_y, c1_, curve_n[c1_], t, False)
+            V2[k] = _interp_row(curve_x, curve_y, c2_, curve_n[c2_], t, False)
         if ext_int[ie, 1] == 1:
             f0 = R[bq, 0, 0] * V1[0] + R[bq, 0, 1] * V1[1] + R[bq, 0, 2] * V1[2]
             f1 = R[bq, 1, 0] * V1[0] + R[bq, 1, 1] * V1[1] + R[bq, 1, 2] * V1[2]
@@ -1385,7 +1328,7 @@ def alloc_work(nb, nv, npt):
             np.zeros((2, 6, 6)), np.zeros((max(npt, 1), 3)), np.zeros((max(npt, 1), 3)))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _normalise_quats(x, quat_idx):
     for k in range(quat_idx.shape[0]):
         i = quat_idx[k]
@@ -1394,7 +1337,7 @@ def _normalise_quats(x, quat_idx):
             x[i + j] /= n
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _check(x, stat, t, e_limit):
     for k in range(x.shape[0]):
         if not math.isfinite(x[k]):
@@ -1410,7 +1353,7 @@ def _check(x, stat, t, e_limit):
     return ST_OK
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _peaks(orow, eorow, pk_body, pk_elem, cg):
     """Running maxima: |a| at each body's CG and |alpha| (pk_body (nb, 2)), |element out|."""
     for i in range(orow.shape[0]):
@@ -1454,7 +1397,7 @@ def _finish_sample(j, reduce, out_x, xs, out_body, out_elem, pk_body, pk_elem, c
     return j + 1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _copy_rows(sbod, sel, a, out_body, out_elem, r):
     """out_body[r], out_elem[r] = sbod[a], sel[a]."""
     for i in range(sbod.shape[1]):
@@ -1464,7 +1407,7 @@ def _copy_rows(sbod, sel, a, out_body, out_elem, r):
         out_elem[r, c] = sel[a, c]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _contact_switches(sel, a, b, nc):
     """True when a contact's force is zero in some of the step's output rows (start a,
     midpoint stages 1 and 2, end b) but not in all: the force has a kink in the step."""
@@ -1484,39 +1427,44 @@ def _contact_switches(sel, a, b, nc):
     return False
 
 
-@njit(cache=True, error_model="numpy")
-def _interp_rows(sbod, sel, a, b, th, nc, out_body, out_elem, r):
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _interp_rows(sb2, sel, a, b, th, nc, nb, ob2, out_elem, r):
     """Output row at the fraction th of an RK4 step: the quadratic through the step start
     row (a), the midpoint row (slot 1: the mean of the two midpoint stages' rows, whose
     states straddle the solution by -+h^2 x''/8, so their mean is O(h^3)) and the step end
-    row (b); O(h^3) like the row values.  Contact columns are kept >= 0."""
+    row (b); O(h^3) like the row values.  Contact columns are kept >= 0.
+
+    sb2 (4, nb*BODY_OUT) and ob2 (n, nb*BODY_OUT) are flat views of the body rows (one flat
+    loop vectorises; the 3-D loop nest cost twice as much)."""
     L0 = 2.0 * (th - 0.5) * (th - 1.0)
     Lm = -4.0 * th * (th - 1.0)
     L1 = 2.0 * th * (th - 0.5)
-    for i in range(sbod.shape[1]):
-        for c in range(sbod.shape[2]):
-            out_body[r, i, c] = L0 * sbod[a, i, c] + Lm * sbod[1, i, c] + L1 * sbod[b, i, c]
+    for c in range(sb2.shape[1]):
+        ob2[r, c] = L0 * sb2[a, c] + Lm * sb2[1, c] + L1 * sb2[b, c]
     for c in range(sel.shape[1]):
         out_elem[r, c] = L0 * sel[a, c] + Lm * sel[1, c] + L1 * sel[b, c]
     # the interpolated R_WB is orthonormal only to O(h^3): restore it (Gram-Schmidt on its
     # columns) so that frame changes keep vector norms
-    for i in range(sbod.shape[1]):
-        x0, x1, x2 = out_body[r, i, 0], out_body[r, i, 3], out_body[r, i, 6]
+    for i in range(nb):
+        o = i * BODY_OUT
+        x0, x1, x2 = ob2[r, o], ob2[r, o + 3], ob2[r, o + 6]
         nx_ = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
         if nx_ == 0.0:
             continue
-        x0, x1, x2 = x0 / nx_, x1 / nx_, x2 / nx_
-        y0, y1, y2 = out_body[r, i, 1], out_body[r, i, 4], out_body[r, i, 7]
+        f = 1.0 / nx_
+        x0, x1, x2 = x0 * f, x1 * f, x2 * f
+        y0, y1, y2 = ob2[r, o + 1], ob2[r, o + 4], ob2[r, o + 7]
         d = x0 * y0 + x1 * y1 + x2 * y2
         y0, y1, y2 = y0 - d * x0, y1 - d * x1, y2 - d * x2
         ny_ = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
         if ny_ == 0.0:
             continue
-        y0, y1, y2 = y0 / ny_, y1 / ny_, y2 / ny_
+        f = 1.0 / ny_
+        y0, y1, y2 = y0 * f, y1 * f, y2 * f
         z0, z1, z2 = _cross(x0, x1, x2, y0, y1, y2)
-        out_body[r, i, 0], out_body[r, i, 3], out_body[r, i, 6] = x0, x1, x2
-        out_body[r, i, 1], out_body[r, i, 4], out_body[r, i, 7] = y0, y1, y2
-        out_body[r, i, 2], out_body[r, i, 5], out_body[r, i, 8] = z0, z1, z2
+        ob2[r, o], ob2[r, o + 3], ob2[r, o + 6] = x0, x1, x2
+        ob2[r, o + 1], ob2[r, o + 4], ob2[r, o + 7] = y0, y1, y2
+        ob2[r, o + 2], ob2[r, o + 5], ob2[r, o + 8] = z0, z1, z2
     for c in range(CT_OUT * nc):
         if out_elem[r, c] < 0.0:
             out_elem[r, c] = 0.0
@@ -1561,6 +1509,9 @@ def run_one(mi, mf, x0, t_out, t_end, h, method, rtol, atol, h_min, quat_idx, e_
     # and end (slots 0 and 3, swapped each step) and the two midpoint stages (1, 2)
     sbod = np.zeros((4, out_body.shape[1], out_body.shape[2]))
     sel = np.zeros((4, out_elem.shape[1]))
+    # flat views of the body rows (same memory) for the interpolation's flat loops
+    sb2 = sbod.reshape((4, out_body.shape[1] * out_body.shape[2]))
+    ob2 = out_body.reshape((out_body.shape[0], out_body.shape[1] * out_body.shape[2]))
     cur = ZERO
     nxt = ZERO + 3
     st = W[21]
@@ -1624,9 +1575,8 @@ def run_one(mi, mf, x0, t_out, t_end, h, method, rtol, atol, h_min, quat_idx, e_
             e_pe = st[4]
             use_rows = rs and not _contact_switches(sel, cur, nxt, nc)
             if use_rows:
-                for a_ in range(sbod.shape[1]):
-                    for c_ in range(sbod.shape[2]):
-                        sbod[1, a_, c_] = 0.5 * (sbod[1, a_, c_] + sbod[2, a_, c_])
+                for c_ in range(sb2.shape[1]):
+                    sb2[1, c_] = 0.5 * (sb2[1, c_] + sb2[2, c_])
                 for c_ in range(sel.shape[1]):
                     sel[1, c_] = 0.5 * (sel[1, c_] + sel[2, c_])
             while j < jj:
@@ -1640,7 +1590,7 @@ def run_one(mi, mf, x0, t_out, t_end, h, method, rtol, atol, h_min, quat_idx, e_
                 _normalise_quats(xt, quat_idx)
                 r = _sample(j, reduce, out_body, out_elem)
                 if use_rows:
-                    _interp_rows(sbod, sel, cur, nxt, th, nc, out_body, out_elem, r)
+                    _interp_rows(sb2, sel, cur, nxt, th, nc, nb, ob2, out_elem, r)
                 else:
                     deriv(t_out[j], xt, k2, mi, mf, W, YES, out_body, out_elem, r, NO)
                     nev += 1
