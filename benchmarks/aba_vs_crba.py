@@ -127,7 +127,8 @@ def measure(name: str, full: ModelSpec, n: int, repeats: int, states: int, rng) 
     for key, mode in (("crba_sparse_ns", K.MODE_SPARSE), ("crba_dense_ns", K.MODE_DENSE),
                       ("crba_h_and_c_only_ns", K.MODE_H_ONLY)):
         out[key] = _median_ns(lambda k: _loop_crba(k, x, tau, qdd, mi, mf, Wc, mode), n, repeats)
-    out["crba_lapack_ns"] = _median_ns(lambda k: _loop_lapack(k, x, tau, qdd, mi, mf, Wc), n, repeats)
+    out["crba_lapack_ns"] = _median_ns(lambda k: _loop_lapack(k, x, tau, qdd, mi, mf, Wc),
+                                       n, repeats)
     out["crba_sparse_over_aba"] = out["crba_sparse_ns"] / out["aba_ns"]
     # accuracy: ABA (deriv, one evaluation) against both CRBA solves, on random states
     worst_abs = 0.0

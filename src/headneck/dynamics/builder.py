@@ -148,7 +148,8 @@ class ModelBuilder:
     # -- force elements ----------------------------------------------------------------------
     def contact(self, name: str, body_a: str, shape_a, body_b: str, shape_b, law, *,
                 friction_mu: float = 0.0, slip_speed_m_s: float = 1e-3) -> "ModelBuilder":
-        """Contact between ``shape_a`` on body_a and the sphere ``shape_b`` on body_b."""
+        """Contact between ``shape_a`` on body_a and ``shape_b`` on body_b (either may be the
+        world); the pairs are ``spec.CONTACT_PAIRS``, in either order."""
         self.contacts.append(ContactSpec(name=name, body_a=body_a, shape_a=shape_a, body_b=body_b,
                                          shape_b=shape_b, law=law, friction_mu=friction_mu,
                                          slip_speed_m_s=slip_speed_m_s))

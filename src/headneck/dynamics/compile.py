@@ -22,7 +22,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .kernels import core as K
-from .spec import (WORLD, CapsuleShape, EllipsoidShape, HertzLaw, HuntCrossleyLaw,
+from .spec import (CONTACT_PAIRS, WORLD, CapsuleShape, EllipsoidShape, HertzLaw, HuntCrossleyLaw,
                    LankaraniNikravesh, LinearLaw, ModelSpec, RotRestraint, SphereShape, TableLaw)
 
 __all__ = ["CompiledModel", "compile_model", "JOINT_TYPES", "CT_K", "CT_N", "CT_E", "CT_MU",
@@ -358,34 +358,46 @@ def compile_model(spec: ModelSpec) -> CompiledModel:
             ct_par[k, CT_N] = law.exponent
             ct_par[k, CT_E] = getattr(law, "restitution", 1.0)
         sa, sb = c.shape_a, c.shape_b
+        if (sa.kind, sb.kind) not in CONTACT_PAIRS:
+            # given the other way round: evaluate it as (b, a); the force pair is the same
+            sa, sb = sb, sa
+            ct_int[k, 0], ct_int[k, 1] = ct_int[k, 1], ct_int[k, 0]
         if isinstance(sb, SphereShape):
             ct_par[k, 3:6] = sb.center_m
-            ct_par[k, 7] = sb.radius_m
+            ct_par[k, K.CP_RB] = sb.radius_m
             size_b = sb.radius_m
-        else:  # ellipsoid on b (with a plane on a)
+        elif isinstance(sb, CapsuleShape):
+            ct_par[k, 3:6] = sb.start_m
+            ct_par[k, K.CP_ENDB:K.CP_ENDB + 3] = sb.end_m
+            ct_par[k, K.CP_RB] = sb.radius_m
+            size_b = sb.radius_m
+        else:  # ellipsoid on b
             ct_par[k, 3:6] = sb.center_m
-            ct_par[k, K.CP_SEMI:K.CP_SEMI + 3] = sb.semi_axes_m
-            ct_par[k, K.CP_ROT:K.CP_ROT + 9] = rotvec_to_matrix(sb.rotation_rad).ravel()
+            col_s, col_r = (K.CP_SEMIB, K.CP_ROTB) if isinstance(sa, EllipsoidShape) else (K.CP_SEMI, K.CP_ROT)
+            ct_par[k, col_s:col_s + 3] = sb.semi_axes_m
+            ct_par[k, col_r:col_r + 9] = rotvec_to_matrix(sb.rotation_rad).ravel()
             size_b = min(sb.semi_axes_m)
+        # CP_MAXPEN: a penetration deeper than the smaller shape stops the run (divergence)
         if isinstance(sa, SphereShape):
             ct_int[k, 3] = K.CG_SPHERE_SPHERE
             ct_par[k, 0:3] = sa.center_m
-            ct_par[k, 6] = sa.radius_m
-            ct_par[k, 20] = min(sa.radius_m, size_b)
+            ct_par[k, K.CP_RA] = sa.radius_m
+            ct_par[k, K.CP_MAXPEN] = min(sa.radius_m, size_b)
         elif isinstance(sa, EllipsoidShape):
-            ct_int[k, 3] = K.CG_ELLIPSOID_SPHERE
+            ct_int[k, 3] = K.CG_ELLIPSOID_ELLIPSOID if isinstance(sb, EllipsoidShape) else K.CG_ELLIPSOID_SPHERE
             ct_par[k, 0:3] = sa.center_m
             ct_par[k, K.CP_SEMI:K.CP_SEMI + 3] = sa.semi_axes_m
             ct_par[k, K.CP_ROT:K.CP_ROT + 9] = rotvec_to_matrix(sa.rotation_rad).ravel()
-            ct_par[k, 20] = min(min(sa.semi_axes_m), size_b)
+            ct_par[k, K.CP_MAXPEN] = min(min(sa.semi_axes_m), size_b)
         elif isinstance(sa, CapsuleShape):
-            ct_int[k, 3] = K.CG_CAPSULE_SPHERE
+            ct_int[k, 3] = K.CG_CAPSULE_CAPSULE if isinstance(sb, CapsuleShape) else K.CG_CAPSULE_SPHERE
             ct_par[k, 0:3] = sa.start_m
             ct_par[k, K.CP_END:K.CP_END + 3] = sa.end_m
-            ct_par[k, 6] = sa.radius_m
-            ct_par[k, 20] = min(sa.radius_m, size_b)
+            ct_par[k, K.CP_RA] = sa.radius_m
+            ct_par[k, K.CP_MAXPEN] = min(sa.radius_m, size_b)
         else:
-            ct_int[k, 3] = K.CG_SPHERE_PLANE if isinstance(sb, SphereShape) else K.CG_PLANE_ELLIPSOID
+            ct_int[k, 3] = {SphereShape: K.CG_SPHERE_PLANE, EllipsoidShape: K.CG_PLANE_ELLIPSOID,
+                            CapsuleShape: K.CG_PLANE_CAPSULE}[type(sb)]
             nrm = np.asarray(sa.normal, float)
             if np.linalg.norm(nrm) == 0:
                 raise ValueError(f"contact {c.name!r}: plane normal must be non-zero")
@@ -408,7 +420,7 @@ def compile_model(spec: ModelSpec) -> CompiledModel:
                 ct_par[k, 15] = sa.half_size_m[0]
                 ct_par[k, 16:19] = ax / np.linalg.norm(ax)
                 ct_par[k, 19] = sa.half_size_m[1]
-            ct_par[k, 20] = size_b
+            ct_par[k, K.CP_MAXPEN] = size_b
         ct_par[k, CT_MU] = c.friction_mu
         ct_par[k, 22] = c.slip_speed_m_s
     # path elements

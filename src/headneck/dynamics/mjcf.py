@@ -15,7 +15,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from .compile import CompiledModel, rotvec_to_quat
-from .spec import WORLD, ModelSpec, PlaneShape
+from .spec import WORLD, CapsuleShape, EllipsoidShape, ModelSpec, PlaneShape
 
 __all__ = ["to_mjcf", "mjcf_qpos", "save_mjcf"]
 
@@ -75,6 +75,16 @@ def to_mjcf(model, *, result=None, every: int = 10, timestep_s: float = 1e-4) ->
                 geoms.setdefault(body, []).append(
                     f'<geom name={nm} {g} pos="{_f(shape.point_m)}" quat="{_f(q)}" '
                     f'contype="0" conaffinity="0"/>')
+            elif isinstance(shape, EllipsoidShape):
+                geoms.setdefault(body, []).append(
+                    f'<geom name={nm} type="ellipsoid" size="{_f(shape.semi_axes_m)}" '
+                    f'pos="{_f(shape.center_m)}" quat="{_f(rotvec_to_quat(shape.rotation_rad))}" '
+                    f'contype="0" conaffinity="0" rgba="0.8 0.6 0.4 0.4"/>')
+            elif isinstance(shape, CapsuleShape):
+                geoms.setdefault(body, []).append(
+                    f'<geom name={nm} type="capsule" size="{_f(shape.radius_m)}" '
+                    f'fromto="{_f(list(shape.start_m) + list(shape.end_m))}" contype="0" '
+                    f'conaffinity="0" rgba="0.8 0.6 0.4 0.4"/>')
             else:
                 geoms.setdefault(body, []).append(
                     f'<geom name={nm} type="sphere" size="{_f(shape.radius_m)}" '

@@ -12,7 +12,7 @@ from typing import Annotated, ClassVar, Literal, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-__all__ = ["WORLD", "BodySpec", "RotRestraint", "TransRestraint", "JointSpec", "SphereShape",
+__all__ = ["WORLD", "CONTACT_PAIRS", "BodySpec", "RotRestraint", "TransRestraint", "JointSpec", "SphereShape",
            "PlaneShape", "EllipsoidShape", "CapsuleShape", "TableLaw", "LinearLaw", "HertzLaw", "HuntCrossleyLaw", "LankaraniNikravesh",
            "ContactSpec", "KelvinSpec", "PrescribedMotion", "ExternalLoadSpec", "LigamentSpec", "MuscleSpec", "SensorSpec", "ModelSpec",
            "JOINT_DOFS"]
@@ -325,7 +325,11 @@ class TableLaw(_Base):
 
 Shape = Annotated[Union[SphereShape, PlaneShape, EllipsoidShape, CapsuleShape],
                   Field(discriminator="kind")]
-ShapeB = Annotated[Union[SphereShape, EllipsoidShape], Field(discriminator="kind")]
+#: the contact pairs the engine evaluates, (shape_a kind, shape_b kind); a pair given the other
+#: way round is swapped when the model is compiled (forces and outputs are the same)
+CONTACT_PAIRS = (("sphere", "sphere"), ("plane", "sphere"), ("plane", "ellipsoid"),
+                 ("plane", "capsule"), ("ellipsoid", "sphere"), ("ellipsoid", "ellipsoid"),
+                 ("capsule", "sphere"), ("capsule", "capsule"))
 Law = Annotated[Union[LinearLaw, HertzLaw, HuntCrossleyLaw, LankaraniNikravesh, TableLaw],
                 Field(discriminator="kind")]
 
@@ -333,8 +337,10 @@ Law = Annotated[Union[LinearLaw, HertzLaw, HuntCrossleyLaw, LankaraniNikravesh, 
 class ContactSpec(_Base):
     """Contact between a shape on ``body_a`` and a shape on ``body_b`` (either may be world).
 
-    Pairs: sphere-sphere, plane-sphere (plane infinite, disc or rectangle), plane-ellipsoid,
-    ellipsoid-sphere, capsule-sphere (shape_a first).
+    Pairs (``CONTACT_PAIRS``, either order): sphere-sphere, plane-sphere (plane infinite,
+    disc or rectangle), plane-ellipsoid, plane-capsule (its two end spheres), ellipsoid-sphere
+    and ellipsoid-ellipsoid (closest points by a converged iteration), capsule-sphere and
+    capsule-capsule.  Planes are one-sided: only the half-space behind the normal is solid.
 
     ``friction_mu``: regularised Coulomb friction coefficient (0 = frictionless), regularised
     over ``slip_speed_m_s``.
@@ -344,7 +350,7 @@ class ContactSpec(_Base):
     body_a: str
     shape_a: Shape
     body_b: str
-    shape_b: ShapeB
+    shape_b: Shape
     law: Law
     friction_mu: float = Field(0.0, ge=0)
     slip_speed_m_s: float = Field(1e-3, gt=0)
@@ -491,13 +497,13 @@ class ModelSpec(_Base):
             if ref not in known:
                 raise ValueError(f"{where} refers to a missing body {ref!r}")
 
-        pairs = {("sphere", "sphere"), ("plane", "sphere"), ("plane", "ellipsoid"),
-                 ("ellipsoid", "sphere"), ("capsule", "sphere")}
+        pairs = set(CONTACT_PAIRS)
         for k, c in enumerate(self.contacts):
-            if (c.shape_a.kind, c.shape_b.kind) not in pairs:
-                raise ValueError(f"contacts[{k}] ({c.name!r}): a {c.shape_a.kind}-{c.shape_b.kind} "
-                                 f"contact is not available; pairs: "
-                                 f"{', '.join('-'.join(p) for p in sorted(pairs))}")
+            ab = (c.shape_a.kind, c.shape_b.kind)
+            if ab not in pairs and ab[::-1] not in pairs:
+                raise ValueError(f"contacts[{k}] ({c.name!r}): a {ab[0]}-{ab[1]} contact is not "
+                                 f"available; pairs (either order): "
+                                 f"{', '.join('-'.join(p) for p in CONTACT_PAIRS)}")
             chk(c.body_a, f"contacts[{k}] ({c.name!r}).body_a")
             chk(c.body_b, f"contacts[{k}] ({c.name!r}).body_b")
         for k, e in enumerate(self.kelvins):

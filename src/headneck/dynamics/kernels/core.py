@@ -36,6 +36,9 @@ CG_SPHERE_PLANE = 1      # plane on body a (point, normal, in-plane axes, extent
 CG_PLANE_ELLIPSOID = 2   # plane on a, ellipsoid on b (deepest point, closed form)
 CG_ELLIPSOID_SPHERE = 3  # ellipsoid on a, sphere on b (closest point by converged iteration)
 CG_CAPSULE_SPHERE = 4    # capsule (segment + radius) on a, sphere on b
+CG_CAPSULE_CAPSULE = 5   # capsule on a, capsule on b (closest points of the two segments)
+CG_PLANE_CAPSULE = 6     # plane on a, capsule on b (its two end spheres, two sub-contacts)
+CG_ELLIPSOID_ELLIPSOID = 7  # ellipsoid on a, ellipsoid on b (common-normal depth, Newton)
 CL_LINEAR = 0            # F = k*d
 CL_HERTZ = 1             # F = k*d**n
 CL_HUNT_CROSSLEY = 2     # F = k*d**n * (1 + 3/2*(1-e) * ddot/v0)        (Hunt & Crossley 1975)
@@ -47,7 +50,8 @@ CP_PA, CP_PB, CP_RA, CP_RB, CP_K, CP_N, CP_E = 0, 3, 6, 7, 8, 9, 10
 CP_NORMAL, CP_EXT, CP_EXT1, CP_AXIS, CP_EXT2 = 11, 14, 15, 16, 19
 CP_MAXPEN, CP_MU, CP_VEPS, CP_CURVE, CP_HYST, CP_HVEPS = 20, 21, 22, 23, 24, 25
 CP_SEMI, CP_ROT, CP_END = 26, 29, 38
-CT_NPAR = 41
+CP_ENDB, CP_SEMIB, CP_ROTB = 41, 44, 47   # shape b's capsule end / ellipsoid axes
+CT_NPAR = 56
 
 # -- path elements ---------------------------------------------------------------------------
 PE_KELVIN = 0
@@ -279,16 +283,17 @@ def _contact_pe(law, cp, ic, d):
     return k * d ** (n + 1.0) / (n + 1.0)
 
 
-@njit(cache=True, error_model="numpy")
-def _ellipsoid_frame(R, b, cp, ic, tmp3):
-    """World rotation of an ellipsoid's axes (body b rotation x its own) into tmp3[4]."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _ellipsoid_frame(R, b, cp, ic, col, tmp3, slot):
+    """World directions of an ellipsoid's axes (columns): body b's rotation times the
+    ellipsoid's own (row-major 3x3 at cp[ic, col:col+9]); written to tmp3[slot]."""
     for r in range(3):
         for c in range(3):
             if b < 0:
-                tmp3[4, r, c] = cp[ic, CP_ROT + 3 * r + c]
+                tmp3[slot, r, c] = cp[ic, col + 3 * r + c]
             else:
-                tmp3[4, r, c] = (R[b, r, 0] * cp[ic, CP_ROT + c] + R[b, r, 1] * cp[ic, CP_ROT + 3 + c]
-                                 + R[b, r, 2] * cp[ic, CP_ROT + 6 + c])
+                tmp3[slot, r, c] = (R[b, r, 0] * cp[ic, col + c] + R[b, r, 1] * cp[ic, col + 3 + c]
+                                    + R[b, r, 2] * cp[ic, col + 6 + c])
 
 
 @njit(cache=True, error_model="numpy")
@@ -344,6 +349,200 @@ def ellipsoid_closest(a0, a1, a2, y0, y1, y2):
     dist = math.sqrt((y0 - x0) ** 2 + (y1 - x1) ** 2 + (y2 - x2) ** 2)
     inside = (y0 / a0) ** 2 + (y1 / a1) ** 2 + (y2 / a2) ** 2 < 1.0
     return x0, x1, x2, (-dist if inside else dist)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _ell_support_f(n0, n1, n2, d0, d1, d2, MA, MB):
+    """f(n) = n.(cA - cB) + sqrt(n'MA n) + sqrt(n'MB n) (the support function of A - B) and
+    the two square roots; MA, MB are 6-tuples (xx, yy, zz, xy, xz, yz)."""
+    qa = (MA[0] * n0 * n0 + MA[1] * n1 * n1 + MA[2] * n2 * n2
+          + 2.0 * (MA[3] * n0 * n1 + MA[4] * n0 * n2 + MA[5] * n1 * n2))
+    qb = (MB[0] * n0 * n0 + MB[1] * n1 * n1 + MB[2] * n2 * n2
+          + 2.0 * (MB[3] * n0 * n1 + MB[4] * n0 * n2 + MB[5] * n1 * n2))
+    sa = math.sqrt(qa if qa > 0.0 else 0.0)
+    sb = math.sqrt(qb if qb > 0.0 else 0.0)
+    return n0 * d0 + n1 * d1 + n2 * d2 + sa + sb, sa, sb
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _sym_mul(M, n0, n1, n2):
+    """M n for the symmetric 3x3 matrix M given as (xx, yy, zz, xy, xz, yz)."""
+    return (M[0] * n0 + M[3] * n1 + M[4] * n2, M[3] * n0 + M[1] * n1 + M[5] * n2,
+            M[4] * n0 + M[5] * n1 + M[2] * n2)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def ellipsoid_pair_depth(cA, EA, aA, cB, EB, aB, tol):
+    """Penetration depth of two ellipsoids along their common normal (m, > 0 when they
+    overlap, < 0 when apart), the unit normal n (from A towards B) and the deepest points.
+
+    cA (3,) centre (m), EA (3, 3) world directions of the ellipsoid's axes (columns), aA (3,)
+    semi-axes (m); the same for B.  The depth is the minimum over unit n of the support
+    function of the Minkowski difference A - B, h(n) = n.(cA - cB) + sqrt(n'MA n) +
+    sqrt(n'MB n) with M = E diag(a^2) E' (the minimum translational distance of convex
+    bodies, e.g. van den Bergen 2003, *Collision detection in interactive 3D environments*
+    §4.3.4).  At the minimum the support points sA = cA + MA n / sqrt(n'MA n) and
+    sB = cB - MB n / sqrt(n'MB n) have antiparallel surface normals and sA - sB = depth * n.
+    The minimum is found by a Riemannian Newton iteration on the unit sphere with a
+    backtracking line search, started from the best of the centre line and the 12 axis
+    directions, and iterated until the tangential gradient is below ``tol`` (m): a
+    converged iteration, not a bounding-sphere approximation.
+
+    Returns (depth, n0, n1, n2, sA0, sA1, sA2, sB0, sB1, sB2, iterations).
+    """
+    # M = E diag(a^2) E^T, symmetric (xx, yy, zz, xy, xz, yz)
+    A2 = (aA[0] * aA[0], aA[1] * aA[1], aA[2] * aA[2])
+    B2 = (aB[0] * aB[0], aB[1] * aB[1], aB[2] * aB[2])
+    MA = (EA[0, 0] ** 2 * A2[0] + EA[0, 1] ** 2 * A2[1] + EA[0, 2] ** 2 * A2[2],
+          EA[1, 0] ** 2 * A2[0] + EA[1, 1] ** 2 * A2[1] + EA[1, 2] ** 2 * A2[2],
+          EA[2, 0] ** 2 * A2[0] + EA[2, 1] ** 2 * A2[1] + EA[2, 2] ** 2 * A2[2],
+          EA[0, 0] * EA[1, 0] * A2[0] + EA[0, 1] * EA[1, 1] * A2[1] + EA[0, 2] * EA[1, 2] * A2[2],
+          EA[0, 0] * EA[2, 0] * A2[0] + EA[0, 1] * EA[2, 1] * A2[1] + EA[0, 2] * EA[2, 2] * A2[2],
+          EA[1, 0] * EA[2, 0] * A2[0] + EA[1, 1] * EA[2, 1] * A2[1] + EA[1, 2] * EA[2, 2] * A2[2])
+    MB = (EB[0, 0] ** 2 * B2[0] + EB[0, 1] ** 2 * B2[1] + EB[0, 2] ** 2 * B2[2],
+          EB[1, 0] ** 2 * B2[0] + EB[1, 1] ** 2 * B2[1] + EB[1, 2] ** 2 * B2[2],
+          EB[2, 0] ** 2 * B2[0] + EB[2, 1] ** 2 * B2[1] + EB[2, 2] ** 2 * B2[2],
+          EB[0, 0] * EB[1, 0] * B2[0] + EB[0, 1] * EB[1, 1] * B2[1] + EB[0, 2] * EB[1, 2] * B2[2],
+          EB[0, 0] * EB[2, 0] * B2[0] + EB[0, 1] * EB[2, 1] * B2[1] + EB[0, 2] * EB[2, 2] * B2[2],
+          EB[1, 0] * EB[2, 0] * B2[0] + EB[1, 1] * EB[2, 1] * B2[1] + EB[1, 2] * EB[2, 2] * B2[2])
+    d0 = cA[0] - cB[0]
+    d1 = cA[1] - cB[1]
+    d2 = cA[2] - cB[2]
+    # start: the best of the centre line (A to B) and +-each ellipsoid axis
+    dn = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    if dn > 0.0:
+        n0, n1, n2 = -d0 / dn, -d1 / dn, -d2 / dn
+    else:
+        n0, n1, n2 = 1.0, 0.0, 0.0
+    f, sa, sb = _ell_support_f(n0, n1, n2, d0, d1, d2, MA, MB)
+    for k in range(12):
+        E = EA if k < 6 else EB
+        c = (k % 6) // 2
+        sg = 1.0 if k % 2 == 0 else -1.0
+        m0, m1, m2 = sg * E[0, c], sg * E[1, c], sg * E[2, c]
+        fk, sak, sbk = _ell_support_f(m0, m1, m2, d0, d1, d2, MA, MB)
+        if fk < f:
+            f, sa, sb = fk, sak, sbk
+            n0, n1, n2 = m0, m1, m2
+    it = 0
+    if f > 0.0:
+        # Newton on the sphere: tangential gradient G = P g, Hessian P H P - (n.g) P
+        for it in range(1, 60):
+            ua0, ua1, ua2 = _sym_mul(MA, n0, n1, n2)
+            ub0, ub1, ub2 = _sym_mul(MB, n0, n1, n2)
+            g0 = d0 + ua0 / sa + ub0 / sb
+            g1 = d1 + ua1 / sa + ub1 / sb
+            g2 = d2 + ua2 / sa + ub2 / sb
+            # tangent basis (e1, e2) at n
+            if abs(n0) < 0.9:
+                t0, t1, t2 = _cross(n0, n1, n2, 1.0, 0.0, 0.0)
+            else:
+                t0, t1, t2 = _cross(n0, n1, n2, 0.0, 1.0, 0.0)
+            tn = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+            e10, e11, e12 = t0 / tn, t1 / tn, t2 / tn
+            e20, e21, e22 = _cross(n0, n1, n2, e10, e11, e12)
+            G1 = e10 * g0 + e11 * g1 + e12 * g2
+            G2 = e20 * g0 + e21 * g1 + e22 * g2
+            if math.sqrt(G1 * G1 + G2 * G2) <= tol:
+                break
+            ng = n0 * g0 + n1 * g1 + n2 * g2
+            # e_i' H e_j with H = MA/sa - (MA n)(MA n)'/sa^3 + (same for B)
+            a10, a11, a12 = _sym_mul(MA, e10, e11, e12)
+            a20, a21, a22 = _sym_mul(MA, e20, e21, e22)
+            b10, b11, b12 = _sym_mul(MB, e10, e11, e12)
+            b20, b21, b22 = _sym_mul(MB, e20, e21, e22)
+            pa1 = ua0 * e10 + ua1 * e11 + ua2 * e12
+            pa2 = ua0 * e20 + ua1 * e21 + ua2 * e22
+            pb1 = ub0 * e10 + ub1 * e11 + ub2 * e12
+            pb2 = ub0 * e20 + ub1 * e21 + ub2 * e22
+            h11 = ((a10 * e10 + a11 * e11 + a12 * e12) / sa - pa1 * pa1 / sa ** 3
+                   + (b10 * e10 + b11 * e11 + b12 * e12) / sb - pb1 * pb1 / sb ** 3 - ng)
+            h22 = ((a20 * e20 + a21 * e21 + a22 * e22) / sa - pa2 * pa2 / sa ** 3
+                   + (b20 * e20 + b21 * e21 + b22 * e22) / sb - pb2 * pb2 / sb ** 3 - ng)
+            h12 = ((a10 * e20 + a11 * e21 + a12 * e22) / sa - pa1 * pa2 / sa ** 3
+                   + (b10 * e20 + b11 * e21 + b12 * e22) / sb - pb1 * pb2 / sb ** 3)
+            det = h11 * h22 - h12 * h12
+            if h11 > 0.0 and det > 0.0:
+                u1 = -(h22 * G1 - h12 * G2) / det
+                u2 = -(h11 * G2 - h12 * G1) / det
+            else:
+                # not locally convex here: steepest descent scaled by the curvature bound
+                sc = 1.0 / (abs(h11) + abs(h22) + abs(ng) + 1e-300)
+                u1 = -G1 * sc
+                u2 = -G2 * sc
+            # a tangent step of more than ~0.5 rad is not trusted
+            un = math.sqrt(u1 * u1 + u2 * u2)
+            if un > 0.5:
+                u1 *= 0.5 / un
+                u2 *= 0.5 / un
+            al = 1.0
+            moved = False
+            for _ in range(40):
+                m0 = n0 + al * (u1 * e10 + u2 * e20)
+                m1 = n1 + al * (u1 * e11 + u2 * e21)
+                m2 = n2 + al * (u1 * e12 + u2 * e22)
+                mn = math.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
+                m0, m1, m2 = m0 / mn, m1 / mn, m2 / mn
+                fk, sak, sbk = _ell_support_f(m0, m1, m2, d0, d1, d2, MA, MB)
+                if fk <= f - 1e-4 * al * (-(G1 * u1 + G2 * u2)) or fk < f and al < 1e-3:
+                    f, sa, sb = fk, sak, sbk
+                    n0, n1, n2 = m0, m1, m2
+                    moved = True
+                    break
+                al *= 0.5
+            # converged when the normal no longer turns (1e-10 rad: f is then exact to
+            # ~1e-20 m near a minimum) or no descent is left at round-off level
+            if not moved or al * un < 1e-10:
+                break
+    ua0, ua1, ua2 = _sym_mul(MA, n0, n1, n2)
+    ub0, ub1, ub2 = _sym_mul(MB, n0, n1, n2)
+    sa_ = sa if sa > 0.0 else 1e-300
+    sb_ = sb if sb > 0.0 else 1e-300
+    return (f, n0, n1, n2, cA[0] + ua0 / sa_, cA[1] + ua1 / sa_, cA[2] + ua2 / sa_,
+            cB[0] - ub0 / sb_, cB[1] - ub1 / sb_, cB[2] - ub2 / sb_, it)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def segment_closest(p0, p1, p2, u0, u1, u2, q0, q1, q2, w0, w1, w2):
+    """Closest points of the segments P(s) = p + s u and Q(t) = q + t w, s, t in [0, 1].
+
+    Minimises |P(s) - Q(t)|^2 over the square (the 2x2 normal equations, clamped edge by
+    edge; e.g. Ericson 2005, *Real-Time Collision Detection* §5.1.9).  For parallel
+    segments the pair at the middle of their overlap is returned (a stable choice for a
+    resting contact).  Returns (s, t)."""
+    a = u0 * u0 + u1 * u1 + u2 * u2
+    e = w0 * w0 + w1 * w1 + w2 * w2
+    r0, r1, r2 = p0 - q0, p1 - q1, p2 - q2
+    f = w0 * r0 + w1 * r1 + w2 * r2
+    if a <= 1e-30 and e <= 1e-30:
+        return 0.0, 0.0
+    if a <= 1e-30:
+        return 0.0, min(1.0, max(0.0, f / e))
+    c = u0 * r0 + u1 * r1 + u2 * r2
+    if e <= 1e-30:
+        return min(1.0, max(0.0, -c / a)), 0.0
+    b = u0 * w0 + u1 * w1 + u2 * w2
+    den = a * e - b * b
+    if den > 1e-12 * a * e:
+        s = min(1.0, max(0.0, (b * f - c * e) / den))
+    else:
+        # parallel: the middle of the overlap of Q's projection on P (or the nearer end)
+        sq0 = -c / a
+        sq1 = (b - c) / a
+        lo = max(0.0, min(sq0, sq1))
+        hi = min(1.0, max(sq0, sq1))
+        if lo <= hi:
+            s = 0.5 * (lo + hi)
+        else:
+            s = 0.0 if max(sq0, sq1) < 0.0 else 1.0
+    t = (b * s + f) / e
+    if t < 0.0:
+        t = 0.0
+        s = min(1.0, max(0.0, -c / a))
+    elif t > 1.0:
+        t = 1.0
+        s = min(1.0, max(0.0, (b - c) / a))
+    return s, t
 
 
 #: restraint table columns (compile.REST_COLUMNS names them)
@@ -750,182 +949,222 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
         ba = ct_int[ic, 0]
         bb = ct_int[ic, 1]
         law = ct_int[ic, 2]
-        geom = ct_int[ic, 3]
-        Fn = 0.0
-        Ft = 0.0
-        d = 0.0
-        _point_world_c(R, p, vb, ba, ct_par, ic, 0, P1, V1)
-        _point_world_c(R, p, vb, bb, ct_par, ic, 3, P2, V2)
-        n0 = 0.0
-        n1 = 0.0
-        n2 = 0.0
+        geom0 = ct_int[ic, 3]
+        # a capsule on a plane touches at up to two points (its end spheres): two
+        # sub-contacts, so that a capsule lying on the plane rests without rocking
+        nsub = 2 if geom0 == CG_PLANE_CAPSULE else 1
+        Fn_sum = 0.0
+        Ft_sum = 0.0
+        d_max = 0.0
         active = False
-        ra = ct_par[ic, CP_RA]
-        rb = ct_par[ic, CP_RB]
-        if geom == CG_CAPSULE_SPHERE:
-            # closest point of the capsule's segment [P1, E] to the sphere centre
-            _point_world_c(R, p, vb, ba, ct_par, ic, CP_END, V1, P1)  # P1 is scratch here
-            _point_world_c(R, p, vb, ba, ct_par, ic, 0, P1, V2)
-            s0 = V1[0] - P1[0]
-            s1 = V1[1] - P1[1]
-            s2 = V1[2] - P1[2]
-            ss = s0 * s0 + s1 * s1 + s2 * s2
-            tt = ((P2[0] - P1[0]) * s0 + (P2[1] - P1[1]) * s1 + (P2[2] - P1[2]) * s2) / ss if ss > 0 else 0.0
-            tt = min(1.0, max(0.0, tt))
-            P1[0] += tt * s0
-            P1[1] += tt * s1
-            P1[2] += tt * s2
-            geom = CG_SPHERE_SPHERE
-        elif geom == CG_PLANE_ELLIPSOID:
-            # deepest point of ellipsoid b along -n: c - M n / sqrt(n^T M n), M = R A^2 R^T
-            if ba < 0:
-                n0, n1, n2 = ct_par[ic, 11], ct_par[ic, 12], ct_par[ic, 13]
-            else:
-                n0 = R[ba, 0, 0] * ct_par[ic, 11] + R[ba, 0, 1] * ct_par[ic, 12] + R[ba, 0, 2] * ct_par[ic, 13]
-                n1 = R[ba, 1, 0] * ct_par[ic, 11] + R[ba, 1, 1] * ct_par[ic, 12] + R[ba, 1, 2] * ct_par[ic, 13]
-                n2 = R[ba, 2, 0] * ct_par[ic, 11] + R[ba, 2, 1] * ct_par[ic, 12] + R[ba, 2, 2] * ct_par[ic, 13]
-            _ellipsoid_frame(R, bb, ct_par, ic, tmp3)
-            E = tmp3[4]
-            # n in ellipsoid axes, scaled by the semi-axes
-            m0 = (E[0, 0] * n0 + E[1, 0] * n1 + E[2, 0] * n2) * ct_par[ic, CP_SEMI] ** 2
-            m1 = (E[0, 1] * n0 + E[1, 1] * n1 + E[2, 1] * n2) * ct_par[ic, CP_SEMI + 1] ** 2
-            m2 = (E[0, 2] * n0 + E[1, 2] * n1 + E[2, 2] * n2) * ct_par[ic, CP_SEMI + 2] ** 2
-            nm = math.sqrt(m0 * (E[0, 0] * n0 + E[1, 0] * n1 + E[2, 0] * n2)
-                           + m1 * (E[0, 1] * n0 + E[1, 1] * n1 + E[2, 1] * n2)
-                           + m2 * (E[0, 2] * n0 + E[1, 2] * n1 + E[2, 2] * n2))
-            for r in range(3):
-                P2[r] -= (E[r, 0] * m0 + E[r, 1] * m1 + E[r, 2] * m2) / nm
-            rb = 0.0
-            geom = CG_SPHERE_PLANE
-        if geom == CG_ELLIPSOID_SPHERE:
-            _ellipsoid_frame(R, ba, ct_par, ic, tmp3)
-            E = tmp3[4]
-            # sphere centre in ellipsoid axes
-            y0 = E[0, 0] * (P2[0] - P1[0]) + E[1, 0] * (P2[1] - P1[1]) + E[2, 0] * (P2[2] - P1[2])
-            y1 = E[0, 1] * (P2[0] - P1[0]) + E[1, 1] * (P2[1] - P1[1]) + E[2, 1] * (P2[2] - P1[2])
-            y2 = E[0, 2] * (P2[0] - P1[0]) + E[1, 2] * (P2[1] - P1[1]) + E[2, 2] * (P2[2] - P1[2])
-            x0, x1, x2, sd = ellipsoid_closest(ct_par[ic, CP_SEMI], ct_par[ic, CP_SEMI + 1], ct_par[ic, CP_SEMI + 2],
-                                               y0, y1, y2)
-            g0 = x0 / ct_par[ic, CP_SEMI] ** 2
-            g1 = x1 / ct_par[ic, CP_SEMI + 1] ** 2
-            g2 = x2 / ct_par[ic, CP_SEMI + 2] ** 2
-            gn = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-            n0 = (E[0, 0] * g0 + E[0, 1] * g1 + E[0, 2] * g2) / gn
-            n1 = (E[1, 0] * g0 + E[1, 1] * g1 + E[1, 2] * g2) / gn
-            n2 = (E[2, 0] * g0 + E[2, 1] * g1 + E[2, 2] * g2) / gn
-            X0 = P1[0] + E[0, 0] * x0 + E[0, 1] * x1 + E[0, 2] * x2
-            X1 = P1[1] + E[1, 0] * x0 + E[1, 1] * x1 + E[1, 2] * x2
-            X2 = P1[2] + E[2, 0] * x0 + E[2, 1] * x1 + E[2, 2] * x2
-            d = rb - sd
-            cx0 = X0 - 0.5 * d * n0
-            cx1 = X1 - 0.5 * d * n1
-            cx2 = X2 - 0.5 * d * n2
-        elif geom == CG_SPHERE_SPHERE:
-            e0 = P2[0] - P1[0]
-            e1 = P2[1] - P1[1]
-            e2 = P2[2] - P1[2]
-            dist = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-            d = ra + rb - dist
-            if dist > 0.0:
-                n0, n1, n2 = e0 / dist, e1 / dist, e2 / dist
-            else:
-                n0 = 1.0
-            # contact point: middle of the overlap along the line of centres
-            cpa = ra - 0.5 * d
-            cx0 = P1[0] + n0 * cpa
-            cx1 = P1[1] + n1 * cpa
-            cx2 = P1[2] + n2 * cpa
-        else:
-            # plane on body a: ct_par[ic, 0:3] point, ct_par[ic, 11:14] normal (body a coords); sphere b
-            # radius ct_par[ic, 7]; extent: ct_par[ic, 14] kind (0 infinite, 1 disc r=ct_par[ic, 15], 2 rect)
-            if ba < 0:
-                n0, n1, n2 = ct_par[ic, 11], ct_par[ic, 12], ct_par[ic, 13]
-            else:
-                n0 = R[ba, 0, 0] * ct_par[ic, 11] + R[ba, 0, 1] * ct_par[ic, 12] + R[ba, 0, 2] * ct_par[ic, 13]
-                n1 = R[ba, 1, 0] * ct_par[ic, 11] + R[ba, 1, 1] * ct_par[ic, 12] + R[ba, 1, 2] * ct_par[ic, 13]
-                n2 = R[ba, 2, 0] * ct_par[ic, 11] + R[ba, 2, 1] * ct_par[ic, 12] + R[ba, 2, 2] * ct_par[ic, 13]
-            e0 = P2[0] - P1[0]
-            e1 = P2[1] - P1[1]
-            e2 = P2[2] - P1[2]
-            h_ = e0 * n0 + e1 * n1 + e2 * n2
-            d = rb - h_
-            # in-plane offset of the sphere centre projection from the plane point
-            q0_ = e0 - h_ * n0
-            q1_ = e1 - h_ * n1
-            q2_ = e2 - h_ * n2
-            kind = ct_par[ic, 14]
-            if kind == 1.0:
-                if q0_ * q0_ + q1_ * q1_ + q2_ * q2_ > ct_par[ic, 15] * ct_par[ic, 15]:
-                    d = -1.0
-            elif kind == 2.0:
-                # rectangle: half extents ct_par[ic, 15] along in-plane axis ct_par[ic, 16:19], ct_par[ic, 19] along n x axis
-                if ba < 0:
-                    t0, t1, t2 = ct_par[ic, 16], ct_par[ic, 17], ct_par[ic, 18]
+        ddot_latch = -1e300
+        for sub in range(nsub):
+            geom = geom0
+            Fn = 0.0
+            Ft = 0.0
+            d = 0.0
+            _point_world_c(R, p, vb, ba, ct_par, ic, 0, P1, V1)
+            _point_world_c(R, p, vb, bb, ct_par, ic, CP_ENDB if sub == 1 else 3, P2, V2)
+            n0 = 0.0
+            n1 = 0.0
+            n2 = 0.0
+            ra = ct_par[ic, CP_RA]
+            rb = ct_par[ic, CP_RB]
+            if geom == CG_CAPSULE_SPHERE or geom == CG_CAPSULE_CAPSULE:
+                # capsule a: segment from P1 (start) to its end point
+                _point_world_c(R, p, vb, ba, ct_par, ic, CP_END, V1, V2)  # V1 = end; V2 scratch
+                s0 = V1[0] - P1[0]
+                s1 = V1[1] - P1[1]
+                s2 = V1[2] - P1[2]
+                if geom == CG_CAPSULE_SPHERE:
+                    ss = s0 * s0 + s1 * s1 + s2 * s2
+                    tt = (((P2[0] - P1[0]) * s0 + (P2[1] - P1[1]) * s1 + (P2[2] - P1[2]) * s2) / ss
+                          if ss > 0 else 0.0)
+                    tt = min(1.0, max(0.0, tt))
                 else:
-                    t0 = R[ba, 0, 0] * ct_par[ic, 16] + R[ba, 0, 1] * ct_par[ic, 17] + R[ba, 0, 2] * ct_par[ic, 18]
-                    t1 = R[ba, 1, 0] * ct_par[ic, 16] + R[ba, 1, 1] * ct_par[ic, 17] + R[ba, 1, 2] * ct_par[ic, 18]
-                    t2 = R[ba, 2, 0] * ct_par[ic, 16] + R[ba, 2, 1] * ct_par[ic, 17] + R[ba, 2, 2] * ct_par[ic, 18]
-                s0_, s1_, s2_ = _cross(n0, n1, n2, t0, t1, t2)
-                if (abs(q0_ * t0 + q1_ * t1 + q2_ * t2) > ct_par[ic, 15]
-                        or abs(q0_ * s0_ + q1_ * s1_ + q2_ * s2_) > ct_par[ic, 19]):
-                    d = -1.0
-            cx0 = P2[0] - n0 * (rb - 0.5 * d)
-            cx1 = P2[1] - n1 * (rb - 0.5 * d)
-            cx2 = P2[2] - n2 * (rb - 0.5 * d)
-        # relative velocity of the contact point (b relative to a), world
-        P1[0] = cx0
-        P1[1] = cx1
-        P1[2] = cx2
-        if ba >= 0:
-            c0, c1, c2 = _cross(vb[ba, 0], vb[ba, 1], vb[ba, 2], cx0, cx1, cx2)
-            va0, va1, va2 = vb[ba, 3] + c0, vb[ba, 4] + c1, vb[ba, 5] + c2
-        else:
-            va0, va1, va2 = 0.0, 0.0, 0.0
-        if bb >= 0:
-            c0, c1, c2 = _cross(vb[bb, 0], vb[bb, 1], vb[bb, 2], cx0, cx1, cx2)
-            vr0, vr1, vr2 = vb[bb, 3] + c0 - va0, vb[bb, 4] + c1 - va1, vb[bb, 5] + c2 - va2
-        else:
-            vr0, vr1, vr2 = -va0, -va1, -va2
-        vn = vr0 * n0 + vr1 * n1 + vr2 * n2
-        ddot = -vn
-        if d > 0.0:
-            active = True
-            v0 = ct_state[ic]
-            Fn = _contact_law(law, ct_par, ic, d, ddot, v0, curve_x, curve_y, curve_n)
-            pe += _contact_pe(law, ct_par, ic, d)
-            if d > ct_par[ic, 20]:
-                stat[0] = ST_PENETRATION
-                stat[1] = ic
-                stat[2] = t
-                status = ST_PENETRATION
-            # total force on b: Fn n + friction opposite tangential slip
-            V2[0] = Fn * n0
-            V2[1] = Fn * n1
-            V2[2] = Fn * n2
-            mu = ct_par[ic, 21]
-            if mu > 0.0:
-                vt0 = vr0 - vn * n0
-                vt1 = vr1 - vn * n1
-                vt2 = vr2 - vn * n2
-                vts = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2 + ct_par[ic, 22] * ct_par[ic, 22])
-                Ft = mu * Fn * math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2) / vts
-                V2[0] -= mu * Fn * vt0 / vts
-                V2[1] -= mu * Fn * vt1 / vts
-                V2[2] -= mu * Fn * vt2 / vts
-            if bb >= 0:
-                _spatial_force_at(P1, V2, fext, bb)
+                    # capsule b: segment from P2 to its end point; closest points of the two
+                    _point_world_c(R, p, vb, bb, ct_par, ic, CP_ENDB, V1, V2)
+                    w0 = V1[0] - P2[0]
+                    w1 = V1[1] - P2[1]
+                    w2 = V1[2] - P2[2]
+                    tt, ub = segment_closest(P1[0], P1[1], P1[2], s0, s1, s2,
+                                             P2[0], P2[1], P2[2], w0, w1, w2)
+                    P2[0] += ub * w0
+                    P2[1] += ub * w1
+                    P2[2] += ub * w2
+                P1[0] += tt * s0
+                P1[1] += tt * s1
+                P1[2] += tt * s2
+                geom = CG_SPHERE_SPHERE
+            elif geom == CG_PLANE_ELLIPSOID:
+                # deepest point of ellipsoid b along -n: c - M n / sqrt(n^T M n), M = R A^2 R^T
+                if ba < 0:
+                    n0, n1, n2 = ct_par[ic, 11], ct_par[ic, 12], ct_par[ic, 13]
+                else:
+                    n0 = R[ba, 0, 0] * ct_par[ic, 11] + R[ba, 0, 1] * ct_par[ic, 12] + R[ba, 0, 2] * ct_par[ic, 13]
+                    n1 = R[ba, 1, 0] * ct_par[ic, 11] + R[ba, 1, 1] * ct_par[ic, 12] + R[ba, 1, 2] * ct_par[ic, 13]
+                    n2 = R[ba, 2, 0] * ct_par[ic, 11] + R[ba, 2, 1] * ct_par[ic, 12] + R[ba, 2, 2] * ct_par[ic, 13]
+                _ellipsoid_frame(R, bb, ct_par, ic, CP_ROT, tmp3, 4)
+                E = tmp3[4]
+                # n in ellipsoid axes, scaled by the semi-axes
+                m0 = (E[0, 0] * n0 + E[1, 0] * n1 + E[2, 0] * n2) * ct_par[ic, CP_SEMI] ** 2
+                m1 = (E[0, 1] * n0 + E[1, 1] * n1 + E[2, 1] * n2) * ct_par[ic, CP_SEMI + 1] ** 2
+                m2 = (E[0, 2] * n0 + E[1, 2] * n1 + E[2, 2] * n2) * ct_par[ic, CP_SEMI + 2] ** 2
+                nm = math.sqrt(m0 * (E[0, 0] * n0 + E[1, 0] * n1 + E[2, 0] * n2)
+                               + m1 * (E[0, 1] * n0 + E[1, 1] * n1 + E[2, 1] * n2)
+                               + m2 * (E[0, 2] * n0 + E[1, 2] * n1 + E[2, 2] * n2))
+                for r in range(3):
+                    P2[r] -= (E[r, 0] * m0 + E[r, 1] * m1 + E[r, 2] * m2) / nm
+                rb = 0.0
+                geom = CG_SPHERE_PLANE
+            elif geom == CG_PLANE_CAPSULE:
+                geom = CG_SPHERE_PLANE  # this end's sphere (P2, rb) against the plane
+            if geom == CG_ELLIPSOID_ELLIPSOID:
+                _ellipsoid_frame(R, ba, ct_par, ic, CP_ROT, tmp3, 3)
+                _ellipsoid_frame(R, bb, ct_par, ic, CP_ROTB, tmp3, 4)
+                res = ellipsoid_pair_depth(P1, tmp3[3], ct_par[ic, CP_SEMI:CP_SEMI + 3], P2, tmp3[4],
+                                           ct_par[ic, CP_SEMIB:CP_SEMIB + 3], 1e-12 * ct_par[ic, CP_MAXPEN])
+                d = res[0]
+                n0, n1, n2 = res[1], res[2], res[3]
+                # contact point: midway between the two deepest points
+                cx0 = 0.5 * (res[4] + res[7])
+                cx1 = 0.5 * (res[5] + res[8])
+                cx2 = 0.5 * (res[6] + res[9])
+            elif geom == CG_ELLIPSOID_SPHERE:
+                _ellipsoid_frame(R, ba, ct_par, ic, CP_ROT, tmp3, 4)
+                E = tmp3[4]
+                # sphere centre in ellipsoid axes
+                y0 = E[0, 0] * (P2[0] - P1[0]) + E[1, 0] * (P2[1] - P1[1]) + E[2, 0] * (P2[2] - P1[2])
+                y1 = E[0, 1] * (P2[0] - P1[0]) + E[1, 1] * (P2[1] - P1[1]) + E[2, 1] * (P2[2] - P1[2])
+                y2 = E[0, 2] * (P2[0] - P1[0]) + E[1, 2] * (P2[1] - P1[1]) + E[2, 2] * (P2[2] - P1[2])
+                x0, x1, x2, sd = ellipsoid_closest(ct_par[ic, CP_SEMI], ct_par[ic, CP_SEMI + 1],
+                                                   ct_par[ic, CP_SEMI + 2], y0, y1, y2)
+                g0 = x0 / ct_par[ic, CP_SEMI] ** 2
+                g1 = x1 / ct_par[ic, CP_SEMI + 1] ** 2
+                g2 = x2 / ct_par[ic, CP_SEMI + 2] ** 2
+                gn = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+                n0 = (E[0, 0] * g0 + E[0, 1] * g1 + E[0, 2] * g2) / gn
+                n1 = (E[1, 0] * g0 + E[1, 1] * g1 + E[1, 2] * g2) / gn
+                n2 = (E[2, 0] * g0 + E[2, 1] * g1 + E[2, 2] * g2) / gn
+                X0 = P1[0] + E[0, 0] * x0 + E[0, 1] * x1 + E[0, 2] * x2
+                X1 = P1[1] + E[1, 0] * x0 + E[1, 1] * x1 + E[1, 2] * x2
+                X2 = P1[2] + E[2, 0] * x0 + E[2, 1] * x1 + E[2, 2] * x2
+                d = rb - sd
+                cx0 = X0 - 0.5 * d * n0
+                cx1 = X1 - 0.5 * d * n1
+                cx2 = X2 - 0.5 * d * n2
+            elif geom == CG_SPHERE_SPHERE:
+                e0 = P2[0] - P1[0]
+                e1 = P2[1] - P1[1]
+                e2 = P2[2] - P1[2]
+                dist = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+                d = ra + rb - dist
+                if dist > 0.0:
+                    n0, n1, n2 = e0 / dist, e1 / dist, e2 / dist
+                else:
+                    n0 = 1.0
+                # contact point: middle of the overlap along the line of centres
+                cpa = ra - 0.5 * d
+                cx0 = P1[0] + n0 * cpa
+                cx1 = P1[1] + n1 * cpa
+                cx2 = P1[2] + n2 * cpa
+            else:
+                # plane on body a: ct_par[ic, 0:3] point, ct_par[ic, 11:14] normal (body a coords); sphere b
+                # radius rb; extent: ct_par[ic, 14] kind (0 infinite, 1 disc r=ct_par[ic, 15], 2 rect)
+                if ba < 0:
+                    n0, n1, n2 = ct_par[ic, 11], ct_par[ic, 12], ct_par[ic, 13]
+                else:
+                    n0 = R[ba, 0, 0] * ct_par[ic, 11] + R[ba, 0, 1] * ct_par[ic, 12] + R[ba, 0, 2] * ct_par[ic, 13]
+                    n1 = R[ba, 1, 0] * ct_par[ic, 11] + R[ba, 1, 1] * ct_par[ic, 12] + R[ba, 1, 2] * ct_par[ic, 13]
+                    n2 = R[ba, 2, 0] * ct_par[ic, 11] + R[ba, 2, 1] * ct_par[ic, 12] + R[ba, 2, 2] * ct_par[ic, 13]
+                e0 = P2[0] - P1[0]
+                e1 = P2[1] - P1[1]
+                e2 = P2[2] - P1[2]
+                h_ = e0 * n0 + e1 * n1 + e2 * n2
+                d = rb - h_
+                # in-plane offset of the sphere centre projection from the plane point
+                q0_ = e0 - h_ * n0
+                q1_ = e1 - h_ * n1
+                q2_ = e2 - h_ * n2
+                kind = ct_par[ic, 14]
+                if kind == 1.0:
+                    if q0_ * q0_ + q1_ * q1_ + q2_ * q2_ > ct_par[ic, 15] * ct_par[ic, 15]:
+                        d = -1.0
+                elif kind == 2.0:
+                    # rectangle: half extents ct_par[ic, 15] along in-plane axis ct_par[ic, 16:19], ct_par[ic, 19] along n x axis
+                    if ba < 0:
+                        t0, t1, t2 = ct_par[ic, 16], ct_par[ic, 17], ct_par[ic, 18]
+                    else:
+                        t0 = R[ba, 0, 0] * ct_par[ic, 16] + R[ba, 0, 1] * ct_par[ic, 17] + R[ba, 0, 2] * ct_par[ic, 18]
+                        t1 = R[ba, 1, 0] * ct_par[ic, 16] + R[ba, 1, 1] * ct_par[ic, 17] + R[ba, 1, 2] * ct_par[ic, 18]
+                        t2 = R[ba, 2, 0] * ct_par[ic, 16] + R[ba, 2, 1] * ct_par[ic, 17] + R[ba, 2, 2] * ct_par[ic, 18]
+                    s0_, s1_, s2_ = _cross(n0, n1, n2, t0, t1, t2)
+                    if (abs(q0_ * t0 + q1_ * t1 + q2_ * t2) > ct_par[ic, 15]
+                            or abs(q0_ * s0_ + q1_ * s1_ + q2_ * s2_) > ct_par[ic, 19]):
+                        d = -1.0
+                cx0 = P2[0] - n0 * (rb - 0.5 * d)
+                cx1 = P2[1] - n1 * (rb - 0.5 * d)
+                cx2 = P2[2] - n2 * (rb - 0.5 * d)
+            # relative velocity of the contact point (b relative to a), world
+            P1[0] = cx0
+            P1[1] = cx1
+            P1[2] = cx2
             if ba >= 0:
-                V2[0] = -V2[0]
-                V2[1] = -V2[1]
-                V2[2] = -V2[2]
-                _spatial_force_at(P1, V2, fext, ba)
+                c0, c1, c2 = _cross(vb[ba, 0], vb[ba, 1], vb[ba, 2], cx0, cx1, cx2)
+                va0, va1, va2 = vb[ba, 3] + c0, vb[ba, 4] + c1, vb[ba, 5] + c2
+            else:
+                va0, va1, va2 = 0.0, 0.0, 0.0
+            if bb >= 0:
+                c0, c1, c2 = _cross(vb[bb, 0], vb[bb, 1], vb[bb, 2], cx0, cx1, cx2)
+                vr0, vr1, vr2 = vb[bb, 3] + c0 - va0, vb[bb, 4] + c1 - va1, vb[bb, 5] + c2 - va2
+            else:
+                vr0, vr1, vr2 = -va0, -va1, -va2
+            vn = vr0 * n0 + vr1 * n1 + vr2 * n2
+            ddot = -vn
+            if ddot > ddot_latch:
+                ddot_latch = ddot
+            if d > 0.0:
+                active = True
+                v0 = ct_state[ic]
+                Fn = _contact_law(law, ct_par, ic, d, ddot, v0, curve_x, curve_y, curve_n)
+                pe += _contact_pe(law, ct_par, ic, d)
+                if d > ct_par[ic, CP_MAXPEN]:
+                    stat[0] = ST_PENETRATION
+                    stat[1] = ic
+                    stat[2] = t
+                    status = ST_PENETRATION
+                # total force on b: Fn n + friction opposite tangential slip
+                V2[0] = Fn * n0
+                V2[1] = Fn * n1
+                V2[2] = Fn * n2
+                mu = ct_par[ic, CP_MU]
+                if mu > 0.0:
+                    vt0 = vr0 - vn * n0
+                    vt1 = vr1 - vn * n1
+                    vt2 = vr2 - vn * n2
+                    vts = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2 + ct_par[ic, CP_VEPS] * ct_par[ic, CP_VEPS])
+                    Ft = mu * Fn * math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2) / vts
+                    V2[0] -= mu * Fn * vt0 / vts
+                    V2[1] -= mu * Fn * vt1 / vts
+                    V2[2] -= mu * Fn * vt2 / vts
+                if bb >= 0:
+                    _spatial_force_at(P1, V2, fext, bb)
+                if ba >= 0:
+                    V2[0] = -V2[0]
+                    V2[1] = -V2[1]
+                    V2[2] = -V2[2]
+                    _spatial_force_at(P1, V2, fext, ba)
+                Fn_sum += Fn
+                Ft_sum += Ft
+                if d > d_max:
+                    d_max = d
         if commit and not active:
             # latch the approach speed for the dissipative laws (>= 1 mm/s)
-            ct_state[ic] = ddot if ddot > 1e-3 else 1e-3
+            ct_state[ic] = ddot_latch if ddot_latch > 1e-3 else 1e-3
         if rec:
-            out_elem[row, CT_OUT * ic] = Fn
-            out_elem[row, CT_OUT * ic + 1] = d if d > 0.0 else 0.0
-            out_elem[row, CT_OUT * ic + 2] = Ft
+            out_elem[row, CT_OUT * ic] = Fn_sum
+            out_elem[row, CT_OUT * ic + 1] = d_max
+            out_elem[row, CT_OUT * ic + 2] = Ft_sum
     # ---------------------------------------------------------------- path elements
     npe = pe_int.shape[0]
     base = CT_OUT * nc

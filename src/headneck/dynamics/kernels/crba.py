@@ -525,7 +525,8 @@ def crba_fd_lapack(x, tau, qdd, mi, mf, Wc):
 def _check_model(cm):
     from ..compile import CompiledModel
     if not isinstance(cm, CompiledModel):
-        raise TypeError(f"cm must be a CompiledModel (compile_model(spec)), got {type(cm).__name__}")
+        raise TypeError(f"cm must be a CompiledModel (compile_model(spec)), "
+                        f"got {type(cm).__name__}")
     for i in range(cm.nb):
         jt = int(cm.jtype[i])
         if jt == JT_UNIVERSAL:
