@@ -86,3 +86,58 @@ def test_translational_table_restraint_on_a_6dof_joint():
     x = r.joint_coordinates("j")[:, 0]
     w = math.sqrt(1000.0 / 2.0)  # 10 N / 1 cm = 1 kN/m
     assert np.max(np.abs(x - 0.05 / w * np.sin(w * r.t))) < 1e-9
+
+
+def test_linear_damping_table_equals_linear_damping():
+    # piecewise-linear interpolation of a straight line is exact: the two runs differ only
+    # by round-off (1e-12 rad over 0.3 s)
+    c = 0.03
+    lin = RotRestraint(k1_n_m_per_rad=2.0, c_n_m_s_per_rad=c)
+    tab = RotRestraint(k1_n_m_per_rad=2.0, damping_table_rate_rad_s=[-1.0, 0.0, 1.0],
+                       damping_table_moment_n_m=[-c, 0.0, c])
+    a = simulate(_rod(lin), t_end=0.3, h=1e-4, fs_out=1000.0)
+    b = simulate(_rod(tab), t_end=0.3, h=1e-4, fs_out=1000.0)
+    assert np.max(np.abs(a.x[:, 0] - b.x[:, 0])) < 1e-12
+    assert a.kinetic_energy[-1] < 0.9 * a.kinetic_energy[0]  # it did damp
+
+
+def test_quadratic_damping_table_matches_the_closed_form_decay():
+    # a free rod with only a quadratic damper M = -c2 |w| w: I dw/dt = -c2 w^2 gives
+    # w(t) = w0 / (1 + c2 w0 t / I) (tier 1 closed form)
+    c2, w0 = 0.004, 3.0
+    v = np.linspace(-4.0, 4.0, 4001)  # 2 mrad/s grid
+    r = simulate(_rod(RotRestraint(damping_table_rate_rad_s=v.tolist(),
+                                   damping_table_moment_n_m=(c2 * np.abs(v) * v).tolist()), rate=w0),
+                 t_end=0.5, h=1e-4, fs_out=1000.0)
+    w = r.x[:, 1]
+    exact = w0 / (1 + c2 * w0 * r.t / I)
+    # interpolating v^2 on a 2 mrad/s grid errs by <= c2 dv^2 / 4 = 4e-9 N*m against ~4e-2
+    # N*m (1e-7 relative), which accumulates to < 1e-7 relative in w
+    assert np.max(np.abs(w / exact - 1)) < 2e-7
+    assert w[-1] < 0.7 * w0
+
+
+def test_translational_damping_table_on_a_carriage():
+    # a 2 kg slider with a quadratic damper: v(t) = v0 / (1 + c2 v0 t / m)
+    c2, v0, m = 5.0, 1.5, 2.0
+    vv = np.linspace(-2.0, 2.0, 4001)
+    b = ModelBuilder("slide")
+    b.body("m", mass_kg=m, inertia_kg_m2=(0.01,) * 3)
+    b.joint("j", "prismatic", "world", "m", axis=(1, 0, 0), speed_m_s=v0,
+            translational_restraint=TransRestraint(damping_table_rate_m_s=vv.tolist(),
+                                                   damping_table_force_n=(c2 * np.abs(vv) * vv).tolist()))
+    r = simulate(b.build(), t_end=0.4, h=1e-4, fs_out=1000.0)
+    v = r.x[:, 1]
+    exact = v0 / (1 + c2 * v0 * r.t / m)
+    assert np.max(np.abs(v / exact - 1)) < 2e-7  # as the rotational case
+
+
+@pytest.mark.parametrize("rates, loads, match", [
+    ([-1.0, 0.0, 1.0], [0.1, 0.0, 0.2], r"damping_table_moment_n_m\[0\] = 0.1 opposes the rate -1.0"),
+    ([-1.0, 1.0], [-0.5, 1.5], r"damping_table_moment_n_m is 0.5 at zero rate"),
+    ([0.0, 1.0, 0.5], [0.0, 1.0, 0.5], r"damping_table_rate_rad_s must increase"),
+    ([0.0, 1.0], None, r"damping_table_rate_rad_s and damping_table_moment_n_m go together"),
+])
+def test_bad_damping_tables_are_refused_with_the_key(rates, loads, match):
+    with pytest.raises(ValueError, match=match):
+        RotRestraint(damping_table_rate_rad_s=rates, damping_table_moment_n_m=loads)

@@ -162,6 +162,7 @@ def _rest_row(r, curves) -> list[float]:
     """One row of the restraint table (columns kernels.core.RS_*)."""
     row = [0.0] * K.RS_NCOL
     row[K.RS_CURVE] = -1.0
+    row[K.RS_DCURVE] = -1.0
     row[K.RS_LO] = -np.inf
     row[K.RS_HI] = np.inf
     row[K.RS_NROM] = 1.0
@@ -177,8 +178,14 @@ def _rest_row(r, curves) -> list[float]:
     krom = r.rom_stiffness_n_m_per_rad_n if rot else r.rom_stiffness_n_per_m_n
     lo = r.min_rad if rot else r.min_m
     hi = r.max_rad if rot else r.max_m
-    if tx is not None or krom > 0:
+    dx = r.damping_table_rate_rad_s if rot else r.damping_table_rate_m_s
+    dy = r.damping_table_moment_n_m if rot else r.damping_table_force_n
+    row[K.RS_DCURVE] = -1.0
+    if tx is not None or krom > 0 or dx is not None:
         row[K.RS_EXT] = 1.0
+    if dx is not None:
+        curves.append((np.asarray(dx, float), np.asarray(dy, float)))
+        row[K.RS_DCURVE] = float(len(curves) - 1)
     if tx is not None:
         curves.append((np.asarray(tx, float), np.asarray(ty, float)))
         row[K.RS_CURVE] = float(len(curves) - 1)

@@ -76,6 +76,24 @@ class _Tabled(_Base):
                 raise ValueError(f"{self._tx} and {self._ty} need the same length (>= 2)")
             if np.any(np.diff(x) <= 0):
                 raise ValueError(f"{self._tx} must increase")
+        dx, dy = getattr(self, self._dx), getattr(self, self._dy)
+        if (dx is None) != (dy is None):
+            raise ValueError(f"{self._dx} and {self._dy} go together")
+        if dx is not None:
+            if len(dx) != len(dy) or len(dx) < 2:
+                raise ValueError(f"{self._dx} and {self._dy} need the same length (>= 2)")
+            if np.any(np.diff(dx) <= 0):
+                raise ValueError(f"{self._dx} must increase")
+            dxa, dya = np.asarray(dx, float), np.asarray(dy, float)
+            if np.any(dxa * dya < 0):
+                k = int(np.flatnonzero(dxa * dya < 0)[0])
+                raise ValueError(f"{self._dy}[{k}] = {dy[k]} opposes the rate {dx[k]}: a damping "
+                                 f"table must dissipate (load of the rate's sign; the restraint "
+                                 f"applies minus the table)")
+            y0 = float(np.interp(0.0, dxa, dya)) if dxa[0] <= 0.0 <= dxa[-1] else 0.0
+            if abs(y0) > 1e-9 * max(1.0, float(np.abs(dya).max())):
+                raise ValueError(f"{self._dy} is {y0} at zero rate: a damping table must give no "
+                                 f"load at rest (static loads belong in {self._ty})")
         lo, hi = getattr(self, self._lo), getattr(self, self._hi)
         if lo is not None and hi is not None and lo >= hi:
             raise ValueError(f"{self._lo} must be below {self._hi}")
@@ -85,11 +103,17 @@ class _Tabled(_Base):
 class RotRestraint(_Tabled):
     """Rotational restraint per DOF (moment N*m, angle rad):
     -(k1*th + k3*th^3) - c*thdot - table(th) [x (1 - hysteresis) while unloading]
+    - damping_table(thdot)
     - rom_stiffness*(th - max)^rom_exponent beyond ``max_rad`` (and symmetric below ``min_rad``).
+
+    Both tables are piecewise linear and extrapolated linearly beyond their ends; the damping
+    table (moment vs angular rate, rad/s) must dissipate and give no moment at rest.
     """
 
     _tx: ClassVar[str] = "table_angle_rad"
     _ty: ClassVar[str] = "table_moment_n_m"
+    _dx: ClassVar[str] = "damping_table_rate_rad_s"
+    _dy: ClassVar[str] = "damping_table_moment_n_m"
     _lo: ClassVar[str] = "min_rad"
     _hi: ClassVar[str] = "max_rad"
     k1_n_m_per_rad: float = 0.0
@@ -103,13 +127,18 @@ class RotRestraint(_Tabled):
     max_rad: float | None = None
     rom_stiffness_n_m_per_rad_n: float = Field(0.0, ge=0)
     rom_exponent: float = Field(1.0, ge=1)
+    damping_table_rate_rad_s: list[float] | None = None
+    damping_table_moment_n_m: list[float] | None = None
 
 
 class TransRestraint(_Tabled):
-    """Translational restraint per DOF (force N, deflection m): as RotRestraint in N, m."""
+    """Translational restraint per DOF (force N, deflection m): as RotRestraint in N, m
+    (damping table: force N vs rate m/s)."""
 
     _tx: ClassVar[str] = "table_deflection_m"
     _ty: ClassVar[str] = "table_force_n"
+    _dx: ClassVar[str] = "damping_table_rate_m_s"
+    _dy: ClassVar[str] = "damping_table_force_n"
     _lo: ClassVar[str] = "min_m"
     _hi: ClassVar[str] = "max_m"
     k1_n_per_m: float = 0.0
@@ -123,6 +152,8 @@ class TransRestraint(_Tabled):
     max_m: float | None = None
     rom_stiffness_n_per_m_n: float = Field(0.0, ge=0)
     rom_exponent: float = Field(1.0, ge=1)
+    damping_table_rate_m_s: list[float] | None = None
+    damping_table_force_n: list[float] | None = None
 
 
 class PrescribedMotion(_Base):

@@ -545,9 +545,10 @@ def segment_closest(p0, p1, p2, u0, u1, u2, q0, q1, q2, w0, w1, w2):
     return s, t
 
 
-#: restraint table columns (compile.REST_COLUMNS names them)
+#: restraint table columns (compile._rest_row writes them)
 RS_K1, RS_K3, RS_C, RS_LO, RS_HI, RS_KROM, RS_NROM, RS_CURVE, RS_HYST, RS_EXT, RS_VEPS = range(11)
-RS_NCOL = 11
+RS_DCURVE = 11   # tabulated damping: load vs rate curve (-1: none)
+RS_NCOL = 12
 
 
 # The small helpers called per DOF / element / body from ``deriv`` are inlined (numba IR
@@ -557,7 +558,8 @@ RS_NCOL = 11
 def _restraint(rest, row, th, thd, curve_x, curve_y, curve_n):
     """Generalised force and stored energy of one restrained DOF at deflection th, rate thd.
 
-    -(k1 th + k3 th^3) - c thd, plus (extended rows) a tabulated load-deflection curve with
+    -(k1 th + k3 th^3) - c thd, plus (extended rows) tabulated damping -table(thd), a
+    tabulated load-deflection curve with
     loading/unloading hysteresis -- on unloading (th*thd < 0) the curve's load is reduced by
     the fraction ``hyst``, switched smoothly over the rate ``v_eps`` -- and range-of-motion
     stiffening -k_rom (th - hi)^n beyond ``hi`` (and +k_rom (lo - th)^n below ``lo``), the
@@ -578,6 +580,10 @@ def _restraint(rest, row, th, thd, curve_x, curve_y, curve_n):
                 sw = math.tanh(th * thd / (rest[row, RS_VEPS] * (abs(th) + 1e-12)))
                 Ml *= 1.0 - hy * 0.5 * (1.0 - sw)
             M -= Ml
+        dc = int(rest[row, RS_DCURVE])
+        if dc >= 0:
+            # tabulated (non-linear) damping: minus the load of the rate curve
+            M -= _interp_row(curve_x, curve_y, dc, curve_n[dc], thd, True)
         kr = rest[row, RS_KROM]
         if kr > 0.0:
             nr = rest[row, RS_NROM]
