@@ -1315,8 +1315,58 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
                         acc += IA[i, r, c] * cb[i, c]
                         IA[lam, r, c] += IA[i, r, c]
                     pA[lam, r] += acc
+        elif jt == JT_SPHERICAL:
+            # spherical: the projection is independent of the basis of the motion subspace,
+            # so use the world-aligned S' = [1; [p]x] = S R^T (p the joint point): U' = IA S',
+            # D' = S'^T U', u' = R tau - S'^T pA (the moment of pA about p); qdd = R^T qdd'
+            # in pass 3.  About half the flops of the generic branch, and a closed-form 3x3
+            # inverse
+            px, py, pz = p[i, 0], p[i, 1], p[i, 2]
+            for r in range(6):
+                U[i, r, 0] = IA[i, r, 0] + IA[i, r, 4] * pz - IA[i, r, 5] * py
+                U[i, r, 1] = IA[i, r, 1] - IA[i, r, 3] * pz + IA[i, r, 5] * px
+                U[i, r, 2] = IA[i, r, 2] + IA[i, r, 3] * py - IA[i, r, 4] * px
+            # D'[j, k] = U'[j, k] + (p x e_j) . U'[3:6, k]
+            for k in range(3):
+                Dinv[i, 0, k] = U[i, 0, k] + pz * U[i, 4, k] - py * U[i, 5, k]
+                Dinv[i, 1, k] = U[i, 1, k] - pz * U[i, 3, k] + px * U[i, 5, k]
+                Dinv[i, 2, k] = U[i, 2, k] + py * U[i, 3, k] - px * U[i, 4, k]
+            a00, a01, a02 = Dinv[i, 0, 0], 0.5 * (Dinv[i, 0, 1] + Dinv[i, 1, 0]), 0.5 * (Dinv[i, 0, 2] + Dinv[i, 2, 0])
+            a11, a12, a22 = Dinv[i, 1, 1], 0.5 * (Dinv[i, 1, 2] + Dinv[i, 2, 1]), Dinv[i, 2, 2]
+            c00 = a11 * a22 - a12 * a12
+            c01 = a02 * a12 - a01 * a22
+            c02 = a01 * a12 - a02 * a11
+            det = a00 * c00 + a01 * c01 + a02 * c02
+            if det <= 0.0:
+                det = 1e-300  # singular joint inertia: the state turns non-finite (divergence)
+            idet = 1.0 / det
+            Dinv[i, 0, 0] = c00 * idet
+            Dinv[i, 0, 1] = Dinv[i, 1, 0] = c01 * idet
+            Dinv[i, 0, 2] = Dinv[i, 2, 0] = c02 * idet
+            Dinv[i, 1, 1] = (a00 * a22 - a02 * a02) * idet
+            Dinv[i, 1, 2] = Dinv[i, 2, 1] = (a01 * a02 - a00 * a12) * idet
+            Dinv[i, 2, 2] = (a00 * a11 - a01 * a01) * idet
+            t0, t1, t2 = tau[rv], tau[rv + 1], tau[rv + 2]
+            m0, m1, m2 = _cross(pA[i, 3], pA[i, 4], pA[i, 5], px, py, pz)
+            uu[i, 0] = R[i, 0, 0] * t0 + R[i, 0, 1] * t1 + R[i, 0, 2] * t2 - pA[i, 0] - m0
+            uu[i, 1] = R[i, 1, 0] * t0 + R[i, 1, 1] * t1 + R[i, 1, 2] * t2 - pA[i, 1] - m1
+            uu[i, 2] = R[i, 2, 0] * t0 + R[i, 2, 1] * t1 + R[i, 2, 2] * t2 - pA[i, 2] - m2
+            if lam >= 0:
+                # Ia = IA - U' D'^-1 U'^T ; pa = pA + Ia c + U' D'^-1 u'
+                for r in range(6):
+                    for j in range(3):
+                        tmp6[2 + j, r] = (U[i, r, 0] * Dinv[i, 0, j] + U[i, r, 1] * Dinv[i, 1, j]
+                                          + U[i, r, 2] * Dinv[i, 2, j])
+                for r in range(6):
+                    w0_, w1_, w2_ = tmp6[2, r], tmp6[3, r], tmp6[4, r]
+                    s = pA[i, r] + w0_ * uu[i, 0] + w1_ * uu[i, 1] + w2_ * uu[i, 2]
+                    for c in range(6):
+                        ia = IA[i, r, c] - w0_ * U[i, c, 0] - w1_ * U[i, c, 1] - w2_ * U[i, c, 2]
+                        IA[lam, r, c] += ia
+                        s += ia * cb[i, c]
+                    pA[lam, r] += s
         else:
-            # generic nd (universal, spherical): U = IA S, D = S^T U, u = tau - S^T pA
+            # generic nd (universal): U = IA S, D = S^T U, u = tau - S^T pA
             for r in range(6):
                 for j in range(nd):
                     s = 0.0
@@ -1381,6 +1431,26 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
             for r in range(3):
                 xd[vi + r] = R[i, 0, r] * m0 + R[i, 1, r] * m1 + R[i, 2, r] * m2
                 xd[vi + 3 + r] = R[i, 0, r] * l0 + R[i, 1, r] * l1 + R[i, 2, r] * l2
+            continue
+        if jt == JT_SPHERICAL:
+            # qdd' = D'^-1 (u' - U'^T a'), a_i = a' + S' qdd', qdd = R^T qdd' (see pass 2)
+            for j in range(3):
+                s = uu[i, j]
+                for k in range(6):
+                    s -= U[i, k, j] * tmp6[0, k]
+                tmp6[1, j] = s
+            g0 = Dinv[i, 0, 0] * tmp6[1, 0] + Dinv[i, 0, 1] * tmp6[1, 1] + Dinv[i, 0, 2] * tmp6[1, 2]
+            g1 = Dinv[i, 1, 0] * tmp6[1, 0] + Dinv[i, 1, 1] * tmp6[1, 1] + Dinv[i, 1, 2] * tmp6[1, 2]
+            g2 = Dinv[i, 2, 0] * tmp6[1, 0] + Dinv[i, 2, 1] * tmp6[1, 1] + Dinv[i, 2, 2] * tmp6[1, 2]
+            for r in range(3):
+                xd[vi + r] = R[i, 0, r] * g0 + R[i, 1, r] * g1 + R[i, 2, r] * g2
+            c0, c1, c2 = _cross(p[i, 0], p[i, 1], p[i, 2], g0, g1, g2)
+            ab[i, 0] = tmp6[0, 0] + g0
+            ab[i, 1] = tmp6[0, 1] + g1
+            ab[i, 2] = tmp6[0, 2] + g2
+            ab[i, 3] = tmp6[0, 3] + c0
+            ab[i, 4] = tmp6[0, 4] + c1
+            ab[i, 5] = tmp6[0, 5] + c2
             continue
         for j in range(nd):
             s = uu[i, j]
@@ -1456,7 +1526,7 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
     return status
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy", _nrt=False)
 def _inv_spd(D, n, chol):
     """In-place inverse of the symmetric positive-definite block D[:n, :n] (n <= 6, Cholesky).
 
