@@ -630,7 +630,7 @@ def _muscle_force(pp, ie, l, ldot, act):
     return fmax * (act * fl * fv + fpe)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, fastmath={"contract"})
 def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
     """State derivative ``xd`` (same layout as ``x``) at time t (s).
 
@@ -813,7 +813,8 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
                 xd[vi + j] = qdd
                 for k in range(6):
                     cb[i, k] += S[i, k, j] * qdd
-        # world spatial inertia at the world origin (Featherstone 2008 eq. 2.63)
+        # world spatial inertia at the world origin (Featherstone 2008 eq. 2.63), written
+        # straight into IA (pass 2 starts from it; copied to Iw only when outputs are recorded)
         m = mass[i]
         cw0 = p[i, 0] + R[i, 0, 0] * cg[i, 0] + R[i, 0, 1] * cg[i, 1] + R[i, 0, 2] * cg[i, 2]
         cw1 = p[i, 1] + R[i, 1, 0] * cg[i, 0] + R[i, 1, 1] * cg[i, 1] + R[i, 1, 2] * cg[i, 2]
@@ -845,22 +846,22 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
         for r in range(3):
             for c in range(r, 3):
                 s = tmp3[2, r, c] + m * ((cc if r == c else 0.0) - cw[r] * cw[c])
-                Iw[i, r, c] = s
-                Iw[i, c, r] = s
+                IA[i, r, c] = s
+                IA[i, c, r] = s
         # m [c]x top-right, -m [c]x bottom-left, m*1 bottom-right
-        Iw[i, 0, 3] = 0.0
-        Iw[i, 0, 4] = -m * cw2
-        Iw[i, 0, 5] = m * cw1
-        Iw[i, 1, 3] = m * cw2
-        Iw[i, 1, 4] = 0.0
-        Iw[i, 1, 5] = -m * cw0
-        Iw[i, 2, 3] = -m * cw1
-        Iw[i, 2, 4] = m * cw0
-        Iw[i, 2, 5] = 0.0
+        IA[i, 0, 3] = 0.0
+        IA[i, 0, 4] = -m * cw2
+        IA[i, 0, 5] = m * cw1
+        IA[i, 1, 3] = m * cw2
+        IA[i, 1, 4] = 0.0
+        IA[i, 1, 5] = -m * cw0
+        IA[i, 2, 3] = -m * cw1
+        IA[i, 2, 4] = m * cw0
+        IA[i, 2, 5] = 0.0
         for r in range(3):
             for c in range(3):
-                Iw[i, 3 + c, r] = Iw[i, r, 3 + c]
-                Iw[i, 3 + r, 3 + c] = m if r == c else 0.0
+                IA[i, 3 + c, r] = IA[i, r, 3 + c]
+                IA[i, 3 + r, 3 + c] = m if r == c else 0.0
         # momentum h = I v: linear m v_cg, angular Icw w + c x h_lin; bias v x* h; kinetic energy
         g0, g1, g2 = _cross(w0, w1, w2, cw0, cw1, cw2)
         h3 = m * (u0 + g0)
@@ -1246,8 +1247,11 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
     for i in range(nb):
         for r in range(6):
             pA[i, r] = bias[i, r] - fext[i, r]
-            for c in range(6):
-                IA[i, r, c] = Iw[i, r, c]
+        if rec:
+            # the rigid-body inertias, kept for the joint loads of the outputs
+            for r in range(6):
+                for c in range(6):
+                    Iw[i, r, c] = IA[i, r, c]
     for i in range(nb - 1, -1, -1):
         nd = nvj[i]
         rv = vidx[i]
