@@ -29,6 +29,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/criteria_cli.py
 	$(PY) benchmarks/rating.py
 	$(PY) benchmarks/engine.py
+	$(PY) benchmarks/aba_vs_crba.py
 	$(PY) benchmarks/oracles.py
 
 clean:

@@ -17,7 +17,8 @@ from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
 from headneck.dynamics.builder import ModelBuilder, capsule, ellipsoid, linear, plane, sphere
-from headneck.dynamics.kernels.core import ellipsoid_pair_depth, segment_closest
+from headneck.dynamics.kernels.core import (ellipsoid_closest, ellipsoid_pair_depth, segment_closest,
+                                            segment_ellipsoid_param)
 from headneck.dynamics.simulate import simulate
 
 
@@ -232,10 +233,9 @@ def test_unavailable_pair_names_the_contact_and_the_pairs():
     b = ModelBuilder("bad")
     b.body("x", mass_kg=1.0, inertia_kg_m2=(1e-3,) * 3)
     b.free("j", "x")
-    with pytest.raises(ValueError, match=r"contacts\[0\] \('c'\): a capsule-ellipsoid contact is "
+    with pytest.raises(ValueError, match=r"contacts\[0\] \('c'\): a plane-plane contact is "
                                          r"not available; pairs \(either order\): sphere-sphere"):
-        b.contact("c", "world", capsule((0, 0, 0), (1, 0, 0), 0.1), "x", ellipsoid((0.1, 0.1, 0.1)),
-                  linear(1.0))
+        b.contact("c", "world", plane(), "x", plane(normal=(0, 0, -1)), linear(1.0))
         b.build()
 
 
@@ -256,3 +256,60 @@ def test_mjcf_export_has_ellipsoid_and_capsule_geoms():
     assert g["c2_b"].get("type") == "capsule" and g["c2_b"].get("fromto") == "0.0 0.0 0.0 0.1 0.0 0.0"
     mujoco = pytest.importorskip("mujoco")
     mujoco.MjModel.from_xml_string(to_mjcf(b.build()))  # MuJoCo accepts the file
+
+
+@settings(max_examples=60, deadline=None)
+@given(a=st.tuples(*[st.floats(0.03, 0.15)] * 3), q=st.integers(0, 2 ** 31),
+       pts=st.lists(st.floats(-0.3, 0.3), min_size=6, max_size=6))
+def test_segment_ellipsoid_deepest_point_against_a_dense_search(a, q, pts):
+    a = np.array(a)
+    E = Rotation.random(random_state=q).as_matrix()
+    c = np.array([0.02, -0.01, 0.03])
+    p0, p1 = np.array(pts[:3]), np.array(pts[3:])
+    if np.linalg.norm(p1 - p0) < 1e-3:
+        return
+    s = segment_ellipsoid_param(c, E, a, p0, p1)
+    assert 0.0 <= s <= 1.0
+
+    def sd(t):
+        y = E.T @ (p0 + t * (p1 - p0) - c)
+        return ellipsoid_closest(*a, *y)[3]
+    # independent: dense search of the signed distance along the segment, refined by a
+    # bounded scalar minimisation around the best grid point (convex, so one minimum)
+    from scipy.optimize import minimize_scalar
+    g = np.linspace(0, 1, 401)
+    k = int(np.argmin([sd(t) for t in g]))
+    r = minimize_scalar(sd, bounds=(g[max(k - 1, 0)], g[min(k + 1, 400)]), method="bounded",
+                        options={"xatol": 1e-12})
+    # 1e-10 m: both converge on a smooth convex function; never worse than the reference
+    assert sd(s) <= min(r.fun, sd(g[k])) + 1e-10
+
+
+def test_capsule_end_on_impact_with_an_ellipsoid_is_a_linear_spring_impact():
+    # a capsule along x, moving in -x, hits the tip of a world ellipsoid's long (x) axis with
+    # its end sphere: the depth is a + r - (distance of the end's centre), exactly linear
+    k, m, v, r_ = 4e4, 0.5, 2.0, 0.02
+    a = (0.11, 0.06, 0.05)
+    b = ModelBuilder("ec")
+    b.body("bar", mass_kg=m, inertia_kg_m2=(1e-3,) * 3)
+    b.free("j", "bar", position_m=(a[0] + r_ + 1e-6, 0, 0), velocity_m_s=(-v, 0, 0))
+    b.contact("c", "bar", capsule((0, 0, 0), (0.2, 0, 0), r_), "world", ellipsoid(a), linear(k))
+    Tc = math.pi * math.sqrt(m / k)
+    res = simulate(b.build(), t_end=1.3 * Tc, h=Tc / 2000, fs_out=2000 / Tc)
+    F = res.contact("c")["force"]
+    assert F.max() == pytest.approx(v * math.sqrt(k * m), rel=2e-6)  # as the ellipsoid case
+    assert res.point_kinematics("bar")["velocity"][-1, 0] == pytest.approx(v, rel=1e-9)
+
+
+def test_capsule_lying_across_an_ellipsoid_touches_at_the_segment_interior():
+    # a capsule along y lies across the top of a world ellipsoid: the deepest point of its
+    # segment is above the ellipsoid's top (x = y = 0), so depth = c + r - height exactly
+    r_, a = 0.02, (0.1, 0.08, 0.05)
+    pen = 2e-3
+    b = ModelBuilder("lie")
+    b.body("bar", mass_kg=1.0, inertia_kg_m2=(1e-3,) * 3)
+    b.free("j", "bar", position_m=(0.0, -0.07, a[2] + r_ - pen))
+    b.contact("c", "world", ellipsoid(a), "bar", capsule((0, -0.1, 0), (0, 0.3, 0), r_), linear(1e4))
+    res = simulate(b.build(), t_end=1e-5, h=1e-6, fs_out=1e5)
+    assert res.contact("c")["penetration"][0] == pytest.approx(pen, abs=1e-12)
+    assert res.contact("c")["force"][0] == pytest.approx(1e4 * pen, rel=1e-9)

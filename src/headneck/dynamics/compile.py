@@ -391,7 +391,8 @@ def compile_model(spec: ModelSpec) -> CompiledModel:
             ct_par[k, K.CP_RA] = sa.radius_m
             ct_par[k, K.CP_MAXPEN] = min(sa.radius_m, size_b)
         elif isinstance(sa, EllipsoidShape):
-            ct_int[k, 3] = K.CG_ELLIPSOID_ELLIPSOID if isinstance(sb, EllipsoidShape) else K.CG_ELLIPSOID_SPHERE
+            ct_int[k, 3] = {SphereShape: K.CG_ELLIPSOID_SPHERE, EllipsoidShape: K.CG_ELLIPSOID_ELLIPSOID,
+                            CapsuleShape: K.CG_ELLIPSOID_CAPSULE}[type(sb)]
             ct_par[k, 0:3] = sa.center_m
             ct_par[k, K.CP_SEMI:K.CP_SEMI + 3] = sa.semi_axes_m
             ct_par[k, K.CP_ROT:K.CP_ROT + 9] = rotvec_to_matrix(sa.rotation_rad).ravel()

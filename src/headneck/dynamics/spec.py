@@ -360,6 +360,7 @@ Shape = Annotated[Union[SphereShape, PlaneShape, EllipsoidShape, CapsuleShape],
 #: way round is swapped when the model is compiled (forces and outputs are the same)
 CONTACT_PAIRS = (("sphere", "sphere"), ("plane", "sphere"), ("plane", "ellipsoid"),
                  ("plane", "capsule"), ("ellipsoid", "sphere"), ("ellipsoid", "ellipsoid"),
+                 ("ellipsoid", "capsule"),
                  ("capsule", "sphere"), ("capsule", "capsule"))
 Law = Annotated[Union[LinearLaw, HertzLaw, HuntCrossleyLaw, LankaraniNikravesh, TableLaw],
                 Field(discriminator="kind")]
@@ -370,8 +371,8 @@ class ContactSpec(_Base):
 
     Pairs (``CONTACT_PAIRS``, either order): sphere-sphere, plane-sphere (plane infinite,
     disc or rectangle), plane-ellipsoid, plane-capsule (its two end spheres), ellipsoid-sphere
-    and ellipsoid-ellipsoid (closest points by a converged iteration), capsule-sphere and
-    capsule-capsule.  Planes are one-sided: only the half-space behind the normal is solid.
+    ellipsoid-ellipsoid and ellipsoid-capsule (closest points by converged iterations),
+    capsule-sphere and capsule-capsule: every pair of the four primitives but plane-plane.  Planes are one-sided: only the half-space behind the normal is solid.
 
     ``friction_mu``: regularised Coulomb friction coefficient (0 = frictionless), regularised
     over ``slip_speed_m_s``.

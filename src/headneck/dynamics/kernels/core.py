@@ -39,6 +39,7 @@ CG_CAPSULE_SPHERE = 4    # capsule (segment + radius) on a, sphere on b
 CG_CAPSULE_CAPSULE = 5   # capsule on a, capsule on b (closest points of the two segments)
 CG_PLANE_CAPSULE = 6     # plane on a, capsule on b (its two end spheres, two sub-contacts)
 CG_ELLIPSOID_ELLIPSOID = 7  # ellipsoid on a, ellipsoid on b (common-normal depth, Newton)
+CG_ELLIPSOID_CAPSULE = 8    # ellipsoid on a, capsule on b (deepest segment point, then as a sphere)
 CL_LINEAR = 0            # F = k*d
 CL_HERTZ = 1             # F = k*d**n
 CL_HUNT_CROSSLEY = 2     # F = k*d**n * (1 + 3/2*(1-e) * ddot/v0)        (Hunt & Crossley 1975)
@@ -545,6 +546,70 @@ def segment_closest(p0, p1, p2, u0, u1, u2, q0, q1, q2, w0, w1, w2):
     return s, t
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _seg_ell_slope(a0, a1, a2, y0, y1, y2, w0, w1, w2, s):
+    """Slope d/ds of the signed distance from y + s w to the ellipsoid with semi-axes a
+    (ellipsoid coordinates): the outward normal at the closest point dotted with w."""
+    x0, x1, x2, sd = ellipsoid_closest(a0, a1, a2, y0 + s * w0, y1 + s * w1, y2 + s * w2)
+    g0, g1, g2 = x0 / (a0 * a0), x1 / (a1 * a1), x2 / (a2 * a2)
+    gn = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+    return (g0 * w0 + g1 * w1 + g2 * w2) / gn, sd
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def segment_ellipsoid_param(c, E, a, p, q):
+    """Parameter s in [0, 1] of the point p + s (q - p) of a segment that lies deepest in (or
+    nearest to) an ellipsoid: centre c (3,), m; axis directions E (3, 3) (columns, world);
+    semi-axes a (3,), m; segment ends p, q (3,), m.
+
+    The signed distance to a convex set is a convex function, so along the segment its slope
+    (the outward normal at the closest point dotted with the segment direction) increases
+    monotonically and its minimum is the root of the slope in (0, 1), or an end.  The root is
+    found by regula falsi (Illinois variant) kept inside a bisection bracket, to 1e-12 m
+    along the segment; each slope costs one converged closest-point iteration
+    (``ellipsoid_closest``)."""
+    d0, d1, d2 = p[0] - c[0], p[1] - c[1], p[2] - c[2]
+    u0, u1, u2 = q[0] - p[0], q[1] - p[1], q[2] - p[2]
+    y0 = E[0, 0] * d0 + E[1, 0] * d1 + E[2, 0] * d2
+    y1 = E[0, 1] * d0 + E[1, 1] * d1 + E[2, 1] * d2
+    y2 = E[0, 2] * d0 + E[1, 2] * d1 + E[2, 2] * d2
+    w0 = E[0, 0] * u0 + E[1, 0] * u1 + E[2, 0] * u2
+    w1 = E[0, 1] * u0 + E[1, 1] * u1 + E[2, 1] * u2
+    w2 = E[0, 2] * u0 + E[1, 2] * u1 + E[2, 2] * u2
+    L = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    if L <= 1e-15:
+        return 0.0
+    gl, _ = _seg_ell_slope(a[0], a[1], a[2], y0, y1, y2, w0, w1, w2, 0.0)
+    if gl >= 0.0:
+        return 0.0
+    gh, _ = _seg_ell_slope(a[0], a[1], a[2], y0, y1, y2, w0, w1, w2, 1.0)
+    if gh <= 0.0:
+        return 1.0
+    lo, hi = 0.0, 1.0
+    side = 0
+    s = 0.5
+    for _ in range(100):
+        s = (lo * gh - hi * gl) / (gh - gl)
+        if not (lo < s < hi):
+            s = 0.5 * (lo + hi)
+        g, _ = _seg_ell_slope(a[0], a[1], a[2], y0, y1, y2, w0, w1, w2, s)
+        if g == 0.0:
+            return s
+        if g < 0.0:
+            lo, gl = s, g
+            if side == -1:
+                gh *= 0.5  # Illinois: halve the stale end's slope
+            side = -1
+        else:
+            hi, gh = s, g
+            if side == 1:
+                gl *= 0.5
+            side = 1
+        if (hi - lo) * L <= 1e-12:
+            break
+    return s
+
+
 #: restraint table columns (compile._rest_row writes them)
 RS_K1, RS_K3, RS_C, RS_LO, RS_HI, RS_KROM, RS_NROM, RS_CURVE, RS_HYST, RS_EXT, RS_VEPS = range(11)
 RS_DCURVE = 11   # tabulated damping: load vs rate curve (-1: none)
@@ -1026,6 +1091,14 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
                 geom = CG_SPHERE_PLANE
             elif geom == CG_PLANE_CAPSULE:
                 geom = CG_SPHERE_PLANE  # this end's sphere (P2, rb) against the plane
+            elif geom == CG_ELLIPSOID_CAPSULE:
+                # the capsule's segment point deepest in the ellipsoid, then ellipsoid-sphere
+                _ellipsoid_frame(R, ba, ct_par, ic, CP_ROT, tmp3, 4)
+                _point_world_c(R, p, vb, bb, ct_par, ic, CP_ENDB, V1, V2)  # V1 = end; V2 scratch
+                tt = segment_ellipsoid_param(P1, tmp3[4], ct_par[ic, CP_SEMI:CP_SEMI + 3], P2, V1)
+                for r in range(3):
+                    P2[r] += tt * (V1[r] - P2[r])
+                geom = CG_ELLIPSOID_SPHERE
             if geom == CG_ELLIPSOID_ELLIPSOID:
                 _ellipsoid_frame(R, ba, ct_par, ic, CP_ROT, tmp3, 3)
                 _ellipsoid_frame(R, bb, ct_par, ic, CP_ROTB, tmp3, 4)
