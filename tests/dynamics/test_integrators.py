@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from headneck.dynamics.builder import ModelBuilder, linear, poly_restraint, sphere
+from headneck.dynamics.builder import ModelBuilder, capsule, ellipsoid, linear, poly_restraint, sphere
 from headneck.dynamics.compile import compile_model
 from headneck.dynamics.simulate import DivergenceError, simulate
 
@@ -142,3 +142,19 @@ def test_interpolated_outputs_match_evaluated_ones():
     assert np.allclose(R @ np.transpose(R, (0, 2, 1)), np.eye(3), atol=1e-12)
     with pytest.raises(ValueError, match="dense_output"):
         simulate(cm, dense_output="cubic")
+
+
+@pytest.mark.parametrize("shape_a, shape_b", [
+    (ellipsoid((0.02, 0.015, 0.01)), ellipsoid((0.01, 0.01, 0.012))),
+    (capsule((0, -0.02, 0), (0, 0.02, 0), 0.01), capsule((0, 0, -0.02), (0, 0, 0.02), 0.01)),
+    (ellipsoid((0.02, 0.015, 0.01)), capsule((0, 0, 0), (0.05, 0, 0), 0.01)),
+])
+def test_penetration_deeper_than_the_shapes_stops_every_pair(shape_a, shape_b):
+    # a soft contact (1 kN/m) cannot stop 1 kg at 50 m/s within the 1 cm shapes
+    b = ModelBuilder("crash")
+    b.body("ball", mass_kg=1.0, inertia_kg_m2=(1e-3,) * 3)
+    b.free("j", "ball", position_m=(0.045, 0, 0), velocity_m_s=(-50.0, 0, 0))
+    b.contact("a-b", "world", shape_a, "ball", shape_b, linear(1e3))
+    with pytest.raises(DivergenceError, match="contact 'a-b'") as ei:
+        simulate(b.build(), t_end=0.01, h=1e-5)
+    assert ei.value.kind == "penetration"

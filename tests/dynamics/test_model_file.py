@@ -99,3 +99,54 @@ def test_mjcf_export_matches_kinematics():
         assert np.allclose(d.xipos[hid], cg[i], atol=1e-12)
         assert np.allclose(d.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ball")],
                            r.pose("ball")[1][i], atol=1e-12)
+
+
+CONTACT_MODEL = """
+name = "pairs"
+
+[[bodies]]
+name = "bar"
+mass_kg = 1.0
+inertia_kg_m2 = [0.001, 0.001, 0.001]
+
+[[joints]]
+name = "hinge"
+type = "revolute"
+parent = "world"
+child = "bar"
+axis = [0.0, 1.0, 0.0]
+rotational_restraint = { k1_n_m_per_rad = 1.0, damping_table_rate_rad_s = [-1.0, 0.0, 1.0], damping_table_moment_n_m = [-0.2, 0.0, 0.2] }
+
+[[contacts]]
+name = "head-chest"
+body_a = "world"
+shape_a = { kind = "ellipsoid", semi_axes_m = [0.1, 0.08, 0.06] }
+body_b = "bar"
+shape_b = { kind = "capsule", start_m = [0.0, 0.0, 0.2], end_m = [0.2, 0.0, 0.2], radius_m = 0.02 }
+law = { kind = "linear", stiffness_n_per_m = 1e4 }
+"""
+
+
+@pytest.mark.parametrize("edit,expect", [
+    (("semi_axes_m = [0.1, 0.08, 0.06]", "semi_axes_m = [0.1, -0.08, 0.06]"),
+     "contacts[0].shape_a.semi_axes_m: semi_axes_m must all be > 0"),
+    (("damping_table_moment_n_m = [-0.2, 0.0, 0.2]", "damping_table_moment_n_m = [0.2, 0.0, 0.2]"),
+     "joints[0].rotational_restraint: damping_table_moment_n_m[0] = 0.2 opposes the rate -1.0"),
+    (('kind = "capsule"', 'kind = "cylinder"'), "contacts[0].shape_b: Input tag 'cylinder'"),
+    (("radius_m = 0.02", "radius = 0.02"), "contacts[0].shape_b.radius"),
+])
+def test_contact_and_damping_table_errors_name_the_key(tmp_path, edit, expect):
+    p = tmp_path / "pairs.toml"
+    p.write_text(CONTACT_MODEL.replace(*edit))
+    with pytest.raises(ModelFileError) as ei:
+        load_model(p)
+    msg = str(ei.value)
+    assert msg.startswith(f"{p}: ") and expect in msg, msg
+    assert "valid list" not in msg  # the list branch of the union is not reported as noise
+
+
+def test_contact_model_round_trip_and_run(tmp_path):
+    spec = loads_model(CONTACT_MODEL, source="pairs.toml")
+    assert loads_model(dump_model(spec)) == spec
+    r = simulate(spec, t_end=0.01, h=1e-4)
+    assert r.contact("head-chest")["force"].shape == r.t.shape

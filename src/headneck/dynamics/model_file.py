@@ -41,13 +41,17 @@ class ModelFileError(ValueError):
     """A model file that cannot be read or does not validate (names the file and key)."""
 
 
+#: tags of the discriminated unions (shapes, laws) and union branch names, not keys
+_BRANCHES = frozenset({"sphere", "plane", "ellipsoid", "capsule", "linear", "hertz", "hunt_crossley",
+                       "lankarani_nikravesh", "table", "RotRestraint", "TransRestraint"})
+
+
 def _loc(loc) -> str:
     out = ""
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in ("sphere", "plane", "linear", "hertz", "hunt_crossley", "lankarani_nikravesh",
-                      "RotRestraint", "TransRestraint", "list[RotRestraint]", "list[TransRestraint]"):
+        elif part in _BRANCHES or str(part).startswith(("function-after[", "list[")):
             continue  # discriminator / union branch names
         else:
             out += ("." if out else "") + str(part)
@@ -56,8 +60,14 @@ def _loc(loc) -> str:
 
 def _format(exc: ValidationError, source: str) -> str:
     lines = []
-    for e in exc.errors():
+    errs = exc.errors()
+    # a restraint is one table or a list of them: when the single form has a real error, the
+    # list branch's "Input should be a valid list" is noise
+    real = {_loc(e["loc"]) for e in errs if e["type"] != "list_type"}
+    for e in errs:
         where = _loc(e["loc"])
+        if e["type"] == "list_type" and where in real:
+            continue
         if e["type"] == "extra_forbidden":
             msg = "unknown key"
         elif e["type"] == "missing":
