@@ -313,3 +313,62 @@ def test_capsule_lying_across_an_ellipsoid_touches_at_the_segment_interior():
     res = simulate(b.build(), t_end=1e-5, h=1e-6, fs_out=1e5)
     assert res.contact("c")["penetration"][0] == pytest.approx(pen, abs=1e-12)
     assert res.contact("c")["force"][0] == pytest.approx(1e4 * pen, rel=1e-9)
+
+
+def _mj_depth(mujoco, geom_a, geom_b, pos_b, quat_b):
+    """Deepest penetration (m) MuJoCo's collision detection reports between a world geom and
+    a geom on a free body at pos_b / quat_b ([w, x, y, z]); 0 when apart.  Tight convex-
+    collision tolerance: its GJK/EPA then converges to round-off."""
+    xml = f"""<mujoco><option ccd_tolerance="1e-12" ccd_iterations="1000"/><worldbody>
+      {geom_a}
+      <body pos="{' '.join(repr(float(v)) for v in pos_b)}" quat="{' '.join(repr(float(v)) for v in quat_b)}">
+        <freejoint/>{geom_b}</body></worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    return max([-d.contact[i].dist for i in range(d.ncon)], default=0.0)
+
+
+@pytest.mark.parametrize("kind", ["ellipsoid-ellipsoid", "capsule-capsule", "ellipsoid-capsule"])
+def test_penetration_depths_match_mujoco_collision_detection(kind):
+    # oracle tier: MuJoCo's own collision detection (analytic capsule-capsule, GJK/EPA for
+    # ellipsoids) on random overlapping poses, against the penetration headneck's whole
+    # contact pipeline (spec -> compile -> kernel output at t = 0) reports
+    mujoco = pytest.importorskip("mujoco")
+    rng = np.random.default_rng(18571)
+    f = lambda v: " ".join(repr(float(x)) for x in v)  # noqa: E731
+    compared = 0
+    for _ in range(80):
+        aA, aB = rng.uniform(0.03, 0.1, 3), rng.uniform(0.03, 0.1, 3)
+        rA, rB = rng.uniform(0.01, 0.04, 2)
+        ea, eb = rng.uniform(-0.08, 0.08, 3), rng.uniform(-0.08, 0.08, 3)
+        rotA = Rotation.random(random_state=int(rng.integers(2 ** 31)))
+        rotB = Rotation.random(random_state=int(rng.integers(2 ** 31)))
+        u = rng.normal(size=3)
+        posB = u / np.linalg.norm(u) * rng.uniform(0.0, 0.1)
+        ka, kb = kind.split("-")
+        if ka == "ellipsoid":
+            sa = ellipsoid(tuple(aA), rotation_rad=tuple(rotA.as_rotvec()))
+            ga = f'<geom type="ellipsoid" size="{f(aA)}" quat="{f(rotA.as_quat(scalar_first=True))}"/>'
+        else:
+            sa = capsule(tuple(-ea), tuple(ea), rA)
+            ga = f'<geom type="capsule" size="{float(rA)!r}" fromto="{f(np.r_[-ea, ea])}"/>'
+        if kb == "ellipsoid":
+            sb = ellipsoid(tuple(aB))
+            gb = f'<geom type="ellipsoid" size="{f(aB)}"/>'
+        else:
+            sb = capsule(tuple(-eb), tuple(eb), rB)
+            gb = f'<geom type="capsule" size="{float(rB)!r}" fromto="{f(np.r_[-eb, eb])}"/>'
+        ref = _mj_depth(mujoco, ga, gb, posB, rotB.as_quat(scalar_first=True))
+        b = ModelBuilder("pose")
+        b.body("B", mass_kg=1.0, inertia_kg_m2=(1e-3,) * 3)
+        b.free("j", "B", position_m=tuple(posB), initial_rotation_rad=tuple(rotB.as_rotvec()))
+        b.contact("c", "world", sa, "B", sb, linear(1.0))
+        sizes = [*(aA if ka == "ellipsoid" else [rA]), *(aB if kb == "ellipsoid" else [rB])]
+        if ref <= 0.0 or ref > min(sizes):
+            continue  # apart, or deeper than the shapes (where the engine stops the run)
+        pen = simulate(b.build(), t_end=1e-6, h=1e-6, fs_out=1e6).contact("c")["penetration"][0]
+        # 1e-9 m: both sides converge to round-off (MuJoCo's EPA to 1e-12 at this tolerance)
+        assert pen == pytest.approx(ref, abs=1e-9), (kind, pen, ref)
+        compared += 1
+    assert compared >= 10  # enough overlapping poses were drawn to mean something
