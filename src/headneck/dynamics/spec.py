@@ -65,25 +65,24 @@ class BodySpec(_Base):
         return np.diag(v) if isinstance(v[0], (int, float)) else np.asarray(v, float)
 
 
+def _check_table(xname: str, x, yname: str, y) -> None:
+    """A piecewise-linear table: both columns or neither, same length >= 2, x increasing."""
+    if (x is None) != (y is None):
+        raise ValueError(f"{xname} and {yname} go together")
+    if x is not None:
+        if len(x) != len(y) or len(x) < 2:
+            raise ValueError(f"{xname} and {yname} need the same length (>= 2)")
+        if np.any(np.diff(x) <= 0):
+            raise ValueError(f"{xname} must increase")
+
+
 class _Tabled(_Base):
     @model_validator(mode="after")
     def _tab(self):
-        x, y = getattr(self, self._tx), getattr(self, self._ty)
-        if (x is None) != (y is None):
-            raise ValueError(f"{self._tx} and {self._ty} go together")
-        if x is not None:
-            if len(x) != len(y) or len(x) < 2:
-                raise ValueError(f"{self._tx} and {self._ty} need the same length (>= 2)")
-            if np.any(np.diff(x) <= 0):
-                raise ValueError(f"{self._tx} must increase")
+        _check_table(self._tx, getattr(self, self._tx), self._ty, getattr(self, self._ty))
         dx, dy = getattr(self, self._dx), getattr(self, self._dy)
-        if (dx is None) != (dy is None):
-            raise ValueError(f"{self._dx} and {self._dy} go together")
+        _check_table(self._dx, dx, self._dy, dy)
         if dx is not None:
-            if len(dx) != len(dy) or len(dx) < 2:
-                raise ValueError(f"{self._dx} and {self._dy} need the same length (>= 2)")
-            if np.any(np.diff(dx) <= 0):
-                raise ValueError(f"{self._dx} must increase")
             dxa, dya = np.asarray(dx, float), np.asarray(dy, float)
             if np.any(dxa * dya < 0):
                 k = int(np.flatnonzero(dxa * dya < 0)[0])

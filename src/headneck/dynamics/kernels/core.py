@@ -366,6 +366,19 @@ def _ell_support_f(n0, n1, n2, d0, d1, d2, MA, MB):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _sym_quad(E, a):
+    """M = E diag(a^2) E^T for axis directions E (3, 3, columns) and semi-axes a (3,), as the
+    6-tuple (xx, yy, zz, xy, xz, yz)."""
+    s0, s1, s2 = a[0] * a[0], a[1] * a[1], a[2] * a[2]
+    return (E[0, 0] ** 2 * s0 + E[0, 1] ** 2 * s1 + E[0, 2] ** 2 * s2,
+            E[1, 0] ** 2 * s0 + E[1, 1] ** 2 * s1 + E[1, 2] ** 2 * s2,
+            E[2, 0] ** 2 * s0 + E[2, 1] ** 2 * s1 + E[2, 2] ** 2 * s2,
+            E[0, 0] * E[1, 0] * s0 + E[0, 1] * E[1, 1] * s1 + E[0, 2] * E[1, 2] * s2,
+            E[0, 0] * E[2, 0] * s0 + E[0, 1] * E[2, 1] * s1 + E[0, 2] * E[2, 2] * s2,
+            E[1, 0] * E[2, 0] * s0 + E[1, 1] * E[2, 1] * s1 + E[1, 2] * E[2, 2] * s2)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _sym_mul(M, n0, n1, n2):
     """M n for the symmetric 3x3 matrix M given as (xx, yy, zz, xy, xz, yz)."""
     return (M[0] * n0 + M[3] * n1 + M[4] * n2, M[3] * n0 + M[1] * n1 + M[5] * n2,
@@ -391,21 +404,8 @@ def ellipsoid_pair_depth(cA, EA, aA, cB, EB, aB, tol):
 
     Returns (depth, n0, n1, n2, sA0, sA1, sA2, sB0, sB1, sB2, iterations).
     """
-    # M = E diag(a^2) E^T, symmetric (xx, yy, zz, xy, xz, yz)
-    A2 = (aA[0] * aA[0], aA[1] * aA[1], aA[2] * aA[2])
-    B2 = (aB[0] * aB[0], aB[1] * aB[1], aB[2] * aB[2])
-    MA = (EA[0, 0] ** 2 * A2[0] + EA[0, 1] ** 2 * A2[1] + EA[0, 2] ** 2 * A2[2],
-          EA[1, 0] ** 2 * A2[0] + EA[1, 1] ** 2 * A2[1] + EA[1, 2] ** 2 * A2[2],
-          EA[2, 0] ** 2 * A2[0] + EA[2, 1] ** 2 * A2[1] + EA[2, 2] ** 2 * A2[2],
-          EA[0, 0] * EA[1, 0] * A2[0] + EA[0, 1] * EA[1, 1] * A2[1] + EA[0, 2] * EA[1, 2] * A2[2],
-          EA[0, 0] * EA[2, 0] * A2[0] + EA[0, 1] * EA[2, 1] * A2[1] + EA[0, 2] * EA[2, 2] * A2[2],
-          EA[1, 0] * EA[2, 0] * A2[0] + EA[1, 1] * EA[2, 1] * A2[1] + EA[1, 2] * EA[2, 2] * A2[2])
-    MB = (EB[0, 0] ** 2 * B2[0] + EB[0, 1] ** 2 * B2[1] + EB[0, 2] ** 2 * B2[2],
-          EB[1, 0] ** 2 * B2[0] + EB[1, 1] ** 2 * B2[1] + EB[1, 2] ** 2 * B2[2],
-          EB[2, 0] ** 2 * B2[0] + EB[2, 1] ** 2 * B2[1] + EB[2, 2] ** 2 * B2[2],
-          EB[0, 0] * EB[1, 0] * B2[0] + EB[0, 1] * EB[1, 1] * B2[1] + EB[0, 2] * EB[1, 2] * B2[2],
-          EB[0, 0] * EB[2, 0] * B2[0] + EB[0, 1] * EB[2, 1] * B2[1] + EB[0, 2] * EB[2, 2] * B2[2],
-          EB[1, 0] * EB[2, 0] * B2[0] + EB[1, 1] * EB[2, 1] * B2[1] + EB[1, 2] * EB[2, 2] * B2[2])
+    MA = _sym_quad(EA, aA)
+    MB = _sym_quad(EB, aB)
     d0 = cA[0] - cB[0]
     d1 = cA[1] - cB[1]
     d2 = cA[2] - cB[2]
