@@ -372,3 +372,31 @@ def test_penetration_depths_match_mujoco_collision_detection(kind):
         assert pen == pytest.approx(ref, abs=1e-9), (kind, pen, ref)
         compared += 1
     assert compared >= 10  # enough overlapping poses were drawn to mean something
+
+
+@pytest.mark.parametrize("shape_b", [sphere(0.05), ellipsoid((0.05, 0.04, 0.045)),
+                                     capsule((0, 0, 0), (0.1, 0, 0), 0.03)])
+def test_bounding_sphere_shortcut_does_not_change_an_impact(shape_b):
+    # pairs far apart skip the closest-point iteration; a ball that flies in from far away
+    # (outside the bounding spheres) must meet the same dissipative contact, approach speed
+    # latched, as one that starts next to it
+    from headneck.dynamics.builder import hunt_crossley
+    k, m, v, a = 2e4, 0.5, 2.0, (0.15, 0.08, 0.06)
+    Tc = math.pi * math.sqrt(m / k)
+
+    def run(gap):
+        b = ModelBuilder("far")
+        b.body("ball", mass_kg=m, inertia_kg_m2=(1e3,) * 3)  # no turning: a clean 1-D impact
+        # the tip of b along -x is 0.05 m (sphere, ellipsoid) or 0.03 m (capsule end) from its origin
+        rb = 0.03 if shape_b.kind == "capsule" else 0.05
+        b.free("j", "ball", position_m=(a[0] + rb + gap, 0, 0), velocity_m_s=(-v, 0, 0))
+        b.contact("c", "world", ellipsoid(a), "ball", shape_b, hunt_crossley(k, 0.6, 1.0))
+        t_end = gap / v + 1.5 * Tc
+        return simulate(b.build(), t_end=t_end, h=Tc / 2000, fs_out=4000 / Tc)
+    near, far = run(1e-6), run(0.4)
+    assert far.contact("c")["force"].max() > 10.0
+    # 1e-5: the step points fall differently relative to the contact onset in the two runs
+    assert far.contact("c")["force"].max() == pytest.approx(near.contact("c")["force"].max(), rel=1e-5)
+    v_near = near.point_kinematics("ball")["velocity"][-1, 0]
+    v_far = far.point_kinematics("ball")["velocity"][-1, 0]
+    assert 0 < v_far < v and v_far == pytest.approx(v_near, rel=1e-5)

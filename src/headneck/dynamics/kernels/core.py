@@ -1092,13 +1092,44 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
             elif geom == CG_PLANE_CAPSULE:
                 geom = CG_SPHERE_PLANE  # this end's sphere (P2, rb) against the plane
             elif geom == CG_ELLIPSOID_CAPSULE:
-                # the capsule's segment point deepest in the ellipsoid, then ellipsoid-sphere
-                _ellipsoid_frame(R, ba, ct_par, ic, CP_ROT, tmp3, 4)
+                # the capsule's segment point deepest in the ellipsoid, then ellipsoid-sphere;
+                # far apart (the segment outside the ellipsoid's bounding sphere grown by the
+                # capsule radius) the cheap bounding-sphere test below decides
                 _point_world_c(R, p, vb, bb, ct_par, ic, CP_ENDB, V1, V2)  # V1 = end; V2 scratch
-                tt = segment_ellipsoid_param(P1, tmp3[4], ct_par[ic, CP_SEMI:CP_SEMI + 3], P2, V1)
-                for r in range(3):
-                    P2[r] += tt * (V1[r] - P2[r])
+                s0 = V1[0] - P2[0]
+                s1 = V1[1] - P2[1]
+                s2 = V1[2] - P2[2]
+                ss = s0 * s0 + s1 * s1 + s2 * s2
+                tt = (((P1[0] - P2[0]) * s0 + (P1[1] - P2[1]) * s1 + (P1[2] - P2[2]) * s2) / ss
+                      if ss > 0 else 0.0)
+                tt = min(1.0, max(0.0, tt))
+                e0 = P2[0] + tt * s0 - P1[0]
+                e1 = P2[1] + tt * s1 - P1[1]
+                e2 = P2[2] + tt * s2 - P1[2]
+                amax = max(ct_par[ic, CP_SEMI], ct_par[ic, CP_SEMI + 1], ct_par[ic, CP_SEMI + 2])
+                if e0 * e0 + e1 * e1 + e2 * e2 > (amax + rb) ** 2:
+                    for r in range(3):
+                        P2[r] += tt * (V1[r] - P2[r])
+                else:
+                    _ellipsoid_frame(R, ba, ct_par, ic, CP_ROT, tmp3, 4)
+                    tt = segment_ellipsoid_param(P1, tmp3[4], ct_par[ic, CP_SEMI:CP_SEMI + 3], P2, V1)
+                    for r in range(3):
+                        P2[r] += tt * (V1[r] - P2[r])
                 geom = CG_ELLIPSOID_SPHERE
+            if geom == CG_ELLIPSOID_SPHERE or geom == CG_ELLIPSOID_ELLIPSOID:
+                # bounding spheres apart: no contact, and no closest-point iteration (which
+                # would cost 0.1-1.4 us per pair and evaluation); the centre line stands in
+                # for the normal so that the approach speed is still latched
+                amax = max(ct_par[ic, CP_SEMI], ct_par[ic, CP_SEMI + 1], ct_par[ic, CP_SEMI + 2])
+                bmax = rb if geom == CG_ELLIPSOID_SPHERE else max(
+                    ct_par[ic, CP_SEMIB], ct_par[ic, CP_SEMIB + 1], ct_par[ic, CP_SEMIB + 2])
+                e0 = P2[0] - P1[0]
+                e1 = P2[1] - P1[1]
+                e2 = P2[2] - P1[2]
+                if e0 * e0 + e1 * e1 + e2 * e2 > (amax + bmax) ** 2:
+                    ra = amax
+                    rb = bmax
+                    geom = CG_SPHERE_SPHERE
             if geom == CG_ELLIPSOID_ELLIPSOID:
                 _ellipsoid_frame(R, ba, ct_par, ic, CP_ROT, tmp3, 3)
                 _ellipsoid_frame(R, bb, ct_par, ic, CP_ROTB, tmp3, 4)
