@@ -400,3 +400,30 @@ def test_bounding_sphere_shortcut_does_not_change_an_impact(shape_b):
     v_near = near.point_kinematics("ball")["velocity"][-1, 0]
     v_far = far.point_kinematics("ball")["velocity"][-1, 0]
     assert 0 < v_far < v and v_far == pytest.approx(v_near, rel=1e-5)
+
+
+@settings(max_examples=200, deadline=None)
+@given(la=st.tuples(*[st.floats(-2.0, 0.0)] * 3), y=st.tuples(*[st.floats(-1.0, 1.0)] * 3),
+       scale=st.sampled_from([1e-3, 1.0, 30.0]))
+def test_ellipsoid_closest_point_optimality_on_extreme_shapes(la, y, scale):
+    # semi-axes from 1 cm to 1 m (aspect ratios up to 100) and points from deep inside to 30 m
+    # away: the result lies on the surface, y - x is along the surface normal (first-order
+    # optimality), and no sampled surface point is nearer
+    a = 10.0 ** np.array(la)
+    y = np.array(y) * scale
+    x0, x1, x2, sd = ellipsoid_closest(*a, *y)
+    x = np.array([x0, x1, x2])
+    assert np.sum((x / a) ** 2) == pytest.approx(1.0, abs=1e-9)
+    g = x / a ** 2
+    g /= np.linalg.norm(g)
+    d = y - x
+    if np.linalg.norm(d) > 1e-9:
+        # 1e-6: the normal is ill-conditioned where the point sits almost on a degenerate axis
+        assert np.linalg.norm(np.cross(d / np.linalg.norm(d), g)) < 1e-6
+    th = np.linspace(0, np.pi, 61)[:, None]
+    ph = np.linspace(0, 2 * np.pi, 121)[None, :]
+    S = np.stack([a[0] * np.sin(th) * np.cos(ph), a[1] * np.sin(th) * np.sin(ph),
+                  a[2] * np.cos(th) * np.ones_like(ph)], -1).reshape(-1, 3)
+    # never farther than the best of 7,381 surface samples (1e-12 m: round-off)
+    assert abs(sd) <= np.linalg.norm(S - y, axis=1).min() + 1e-12
+    assert (sd < 0) == (np.sum((y / a) ** 2) < 1)

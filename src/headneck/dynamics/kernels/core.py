@@ -305,7 +305,8 @@ def ellipsoid_closest(a0, a1, a2, y0, y1, y2):
     The closest point is x_i = a_i^2 y_i / (a_i^2 + t) with t the root of
     F(t) = sum (a_i y_i / (a_i^2 + t))^2 - 1, decreasing on t > -min(a_i^2) (Eberly 2011,
     "Distance from a point to an ellipse, an ellipsoid, or a hyperellipsoid"); it is found by
-    bisection on a bracket to machine precision (converged iteration, not a bounding sphere).
+    Newton's method safeguarded by bisection on a bracket, to machine precision (a converged
+    iteration, not a bounding sphere).
     """
     b0, b1, b2 = a0 * a0, a1 * a1, a2 * a2
     amin2 = min(b0, b1, b2)
@@ -323,17 +324,31 @@ def ellipsoid_closest(a0, a1, a2, y0, y1, y2):
         # degenerate inside case: the root hugs -amin^2; take t = lo and fill the smallest axis
         t = tl
     else:
+        # Newton's method on the bracket [lo, hi] (F convex and decreasing there), falling back
+        # to bisection whenever a step would leave the bracket; the start is the sphere's root
+        # a r - a^2 with a the smallest semi-axis
         lo = tl
+        amin = math.sqrt(amin2)
+        t = min(hi, max(lo, amin * r - amin2))
         for _ in range(200):
-            t = 0.5 * (lo + hi)
-            f = (a0 * y0 / (b0 + t)) ** 2 + (a1 * y1 / (b1 + t)) ** 2 + (a2 * y2 / (b2 + t)) ** 2 - 1.0
+            q0 = a0 * y0 / (b0 + t)
+            q1 = a1 * y1 / (b1 + t)
+            q2 = a2 * y2 / (b2 + t)
+            f = q0 * q0 + q1 * q1 + q2 * q2 - 1.0
             if f > 0.0:
                 lo = t
-            else:
+            elif f < 0.0:
                 hi = t
-            if hi - lo <= 1e-15 * (abs(t) + amin2):
+            else:
                 break
-        t = 0.5 * (lo + hi)
+            fp = -2.0 * (q0 * q0 / (b0 + t) + q1 * q1 / (b1 + t) + q2 * q2 / (b2 + t))
+            tn = t - f / fp if fp < 0.0 else 0.5 * (lo + hi)
+            if not (lo < tn < hi):
+                tn = 0.5 * (lo + hi)
+            if abs(tn - t) <= 1e-15 * (abs(t) + amin2) or hi - lo <= 1e-15 * (abs(t) + amin2):
+                t = tn
+                break
+            t = tn
     x0 = b0 * y0 / (b0 + t)
     x1 = b1 * y1 / (b1 + t)
     x2 = b2 * y2 / (b2 + t)
