@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from headneck.dynamics.benchmark import BENCHMARK, detailed_benchmark, standard_benchmark
+from headneck.dynamics.builder import plane, sphere
 from headneck.dynamics.model_file import (ModelFileError, dump_model, load_model, loads_model,
                                           save_model)
 from headneck.dynamics.mjcf import mjcf_qpos, to_mjcf
@@ -150,3 +151,26 @@ def test_contact_model_round_trip_and_run(tmp_path):
     assert loads_model(dump_model(spec)) == spec
     r = simulate(spec, t_end=0.01, h=1e-4)
     assert r.contact("head-chest")["force"].shape == r.t.shape
+
+
+@pytest.mark.parametrize("make, expect", [
+    (lambda B: B.body("skull", mass_kg=-4.5, inertia_kg_m2=(0.02,) * 3),
+     "ModelBuilder.body('skull'): mass_kg: Input should be greater than 0"),
+    (lambda B: B.body("skull", mass_kg=4.5, inertia_kg_m2=(0.02, 0.02)),
+     "ModelBuilder.body('skull'): inertia_kg_m2: inertia_kg_m2 must be 3 principal moments or a "
+     "3x3 matrix (kg*m^2), got shape (2,)"),
+    (lambda B: B.revolute("neck", "world", "skull", axis=(0, 1)),
+     "ModelBuilder.revolute('neck'): axis"),
+    (lambda B: sphere(-0.1), "sphere(): radius_m: Input should be greater than 0"),
+    (lambda B: plane(normal=(0, 0, 0)), "plane(): normal must be a non-zero vector"),
+    (lambda B: plane(extent="disc"), "plane(): a disc plane needs radius_m > 0"),
+    (lambda B: plane(extent="rectangle", half_size_m=(0.1, 0.2), in_plane_axis=(0, 0, 2)),
+     "plane(): in_plane_axis must not be parallel to the normal"),
+])
+def test_builder_errors_are_plain_value_errors_naming_call_and_key(make, expect):
+    from headneck.dynamics.builder import ModelBuilder
+    with pytest.raises(ValueError) as ei:
+        make(ModelBuilder("m"))
+    msg = str(ei.value)
+    assert type(ei.value) is ValueError and msg.startswith(expect), msg
+    assert "pydantic" not in msg and "https://" not in msg  # no library internals or URLs

@@ -5,7 +5,11 @@ whole model (the same checks as a TOML file).  Units are SI and in the keyword n
 """
 from __future__ import annotations
 
+import functools
+import threading
 from typing import Any, Sequence
+
+from pydantic import ValidationError
 
 from .spec import (WORLD, BodySpec, CapsuleShape, ContactSpec, EllipsoidShape, TableLaw, ExternalLoadSpec, HertzLaw, HuntCrossleyLaw,
                    JointSpec, KelvinSpec, LankaraniNikravesh, LigamentSpec, LinearLaw, ModelSpec,
@@ -20,6 +24,30 @@ __all__ = ["ModelBuilder", "prescribed", "ellipsoid", "capsule", "table_law", "C
 CARRIAGE_MASS_KG = 19.2
 
 
+_depth = threading.local()
+
+
+def _plain_errors(fn):
+    """Re-raise pydantic's ValidationError as a ValueError in the model-file style: the call
+    (with the element's name) and each offending key, without pydantic's URLs."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kw):
+        _depth.n = getattr(_depth, "n", 0) + 1
+        try:
+            return fn(*args, **kw)
+        except ValidationError as exc:
+            if _depth.n > 1:
+                raise  # reported once, by the call the user made (revolute, not joint)
+            from .model_file import _format
+            a = args[1:] if args and isinstance(args[0], ModelBuilder) else args
+            who = f"{fn.__qualname__}({a[0]!r})" if a and isinstance(a[0], str) else f"{fn.__qualname__}()"
+            raise ValueError(_format(exc, who)) from None
+        finally:
+            _depth.n -= 1
+    return wrapper
+
+
+@_plain_errors
 def prescribed(kind: str, time_s, values) -> PrescribedMotion:
     """Prescribed joint motion: ``kind`` "position" | "velocity" | "acceleration"; ``values``
     (N, nv) in the joint's coordinates (rad, m, rad/s, m/s, rad/s^2, m/s^2) at ``time_s`` (N,)."""
@@ -30,39 +58,46 @@ def prescribed(kind: str, time_s, values) -> PrescribedMotion:
     return PrescribedMotion(kind=kind, time_s=[float(t) for t in time_s], values=v.tolist())
 
 
+@_plain_errors
 def poly_restraint(k1: float = 0.0, k3: float = 0.0, c: float = 0.0) -> RotRestraint:
     """Rotational restraint: moment -(k1*th + k3*th^3) - c*thdot; k1 N*m/rad, k3 N*m/rad^3,
     c N*m*s/rad."""
     return RotRestraint(k1_n_m_per_rad=k1, k3_n_m_per_rad3=k3, c_n_m_s_per_rad=c)
 
 
+@_plain_errors
 def trans_restraint(k1: float = 0.0, k3: float = 0.0, c: float = 0.0) -> TransRestraint:
     """Translational restraint: force -(k1*x + k3*x^3) - c*xdot; N/m, N/m^3, N*s/m."""
     return TransRestraint(k1_n_per_m=k1, k3_n_per_m3=k3, c_n_s_per_m=c)
 
 
+@_plain_errors
 def sphere(radius_m: float, center_m=(0.0, 0.0, 0.0)) -> SphereShape:
     """Sphere shape (body frame), m."""
     return SphereShape(radius_m=radius_m, center_m=tuple(center_m))
 
 
+@_plain_errors
 def plane(point_m=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), **kw: Any) -> PlaneShape:
     """Plane shape (body frame); ``extent="disc", radius_m=`` or ``extent="rectangle",
     half_size_m=(a, b), in_plane_axis=``."""
     return PlaneShape(point_m=tuple(point_m), normal=tuple(normal), **kw)
 
 
+@_plain_errors
 def ellipsoid(semi_axes_m, center_m=(0.0, 0.0, 0.0), rotation_rad=(0.0, 0.0, 0.0)) -> EllipsoidShape:
     """Ellipsoid shape (body frame): semi-axes (m), centre (m), rotation vector (rad)."""
     return EllipsoidShape(semi_axes_m=tuple(semi_axes_m), center_m=tuple(center_m),
                           rotation_rad=tuple(rotation_rad))
 
 
+@_plain_errors
 def capsule(start_m, end_m, radius_m: float) -> CapsuleShape:
     """Capsule shape (body frame): segment start/end (m) and radius (m)."""
     return CapsuleShape(start_m=tuple(start_m), end_m=tuple(end_m), radius_m=radius_m)
 
 
+@_plain_errors
 def table_law(penetration_m, force_n, *, hysteresis: float = 0.0,
               hysteresis_rate_m_s: float = 1e-3) -> TableLaw:
     """Tabulated force-penetration law with unloading hysteresis (fraction of the load)."""
@@ -71,21 +106,25 @@ def table_law(penetration_m, force_n, *, hysteresis: float = 0.0,
                     hysteresis_rate_m_s=hysteresis_rate_m_s)
 
 
+@_plain_errors
 def linear(stiffness_n_per_m: float) -> LinearLaw:
     """Linear contact law F = k*d, N/m."""
     return LinearLaw(stiffness_n_per_m=stiffness_n_per_m)
 
 
+@_plain_errors
 def hertz(stiffness: float, exponent: float = 1.5) -> HertzLaw:
     """Hertz law F = k*d^n, k in N/m^n."""
     return HertzLaw(stiffness_n_per_m_n=stiffness, exponent=exponent)
 
 
+@_plain_errors
 def hunt_crossley(stiffness: float, restitution: float, exponent: float = 1.5) -> HuntCrossleyLaw:
     """Hunt–Crossley law from a coefficient of restitution."""
     return HuntCrossleyLaw(stiffness_n_per_m_n=stiffness, restitution=restitution, exponent=exponent)
 
 
+@_plain_errors
 def lankarani_nikravesh(stiffness: float, restitution: float,
                         exponent: float = 1.5) -> LankaraniNikravesh:
     """Lankarani–Nikravesh law from a coefficient of restitution."""
@@ -252,3 +291,9 @@ class ModelBuilder:
                          ligaments=self.ligaments, muscles=self.muscles,
                          group_excitation=self.group_excitation, loads=self.loads,
                          sensors=self.sensors)
+
+
+for _n, _f in list(vars(ModelBuilder).items()):
+    if callable(_f) and not _n.startswith("_"):
+        setattr(ModelBuilder, _n, _plain_errors(_f))
+del _n, _f

@@ -55,7 +55,7 @@ def _loc(loc) -> str:
             continue  # discriminator / union branch names
         else:
             out += ("." if out else "") + str(part)
-    return out or "(model)"
+    return out
 
 
 def _format(exc: ValidationError, source: str) -> str:
@@ -71,10 +71,10 @@ def _format(exc: ValidationError, source: str) -> str:
         if e["type"] == "extra_forbidden":
             msg = "unknown key"
         elif e["type"] == "missing":
-            msg = "missing key"
+            msg = "missing entry (too few values)" if isinstance(e["loc"][-1], int) else "missing key"
         else:
             msg = e["msg"].removeprefix("Value error, ")
-        lines.append(f"{source}: {where}: {msg}")
+        lines.append(f"{source}: {where}: {msg}" if where else f"{source}: {msg}")
     # the first error first; pydantic reports union branches separately, keep them distinct
     seen, uniq = set(), []
     for ln in lines:

@@ -43,6 +43,19 @@ class BodySpec(_Base):
     cg_m: Vec3 = (0.0, 0.0, 0.0)
     inertia_kg_m2: Union[Vec3, tuple[Vec3, Vec3, Vec3]]
 
+    @field_validator("inertia_kg_m2", mode="before")
+    @classmethod
+    def _shape(cls, v):
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"inertia_kg_m2 must be 3 principal moments or a 3x3 matrix of "
+                             f"numbers (kg*m^2), got {v!r}") from None
+        if a.shape not in ((3,), (3, 3)):
+            raise ValueError(f"inertia_kg_m2 must be 3 principal moments or a 3x3 matrix (kg*m^2), "
+                             f"got shape {a.shape}")
+        return v
+
     @field_validator("inertia_kg_m2")
     @classmethod
     def _pd(cls, v):
@@ -271,6 +284,21 @@ class PlaneShape(_Base):
     radius_m: float | None = None
     half_size_m: tuple[float, float] | None = None
     in_plane_axis: Vec3 = (1.0, 0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _geometry(self):
+        n = np.asarray(self.normal, float)
+        if not np.linalg.norm(n) > 0:
+            raise ValueError("normal must be a non-zero vector")
+        if self.extent == "disc" and not (self.radius_m is not None and self.radius_m > 0):
+            raise ValueError("a disc plane needs radius_m > 0")
+        if self.extent == "rectangle":
+            if self.half_size_m is None or min(self.half_size_m) <= 0:
+                raise ValueError("a rectangle plane needs half_size_m (a, b) > 0")
+            ax = np.asarray(self.in_plane_axis, float)
+            if np.linalg.norm(np.cross(ax, n / np.linalg.norm(n))) < 1e-9 * max(np.linalg.norm(ax), 1e-300):
+                raise ValueError("in_plane_axis must not be parallel to the normal")
+        return self
 
 
 class EllipsoidShape(_Base):
