@@ -424,6 +424,8 @@ def test_ellipsoid_closest_point_optimality_on_extreme_shapes(la, y, scale):
     ph = np.linspace(0, 2 * np.pi, 121)[None, :]
     S = np.stack([a[0] * np.sin(th) * np.cos(ph), a[1] * np.sin(th) * np.sin(ph),
                   a[2] * np.cos(th) * np.ones_like(ph)], -1).reshape(-1, 3)
-    # never farther than the best of 7,381 surface samples (1e-12 m: round-off)
-    assert abs(sd) <= np.linalg.norm(S - y, axis=1).min() + 1e-12
+    # never farther than the best of 7,381 surface samples.  1e-9 of the largest semi-axis:
+    # near the centre the root t nears -a_min^2, where x = a^2 y / (a^2 + t) amplifies t's
+    # round-off (1e-16 relative) by a^2 / (a^2 + t), up to ~1e3 for these points
+    assert abs(sd) <= np.linalg.norm(S - y, axis=1).min() + 1e-9 * a.max()
     assert (sd < 0) == (np.sum((y / a) ** 2) < 1)

@@ -354,14 +354,45 @@ def ellipsoid_closest(a0, a1, a2, y0, y1, y2):
     x2 = b2 * y2 / (b2 + t)
     res = (x0 / a0) ** 2 + (x1 / a1) ** 2 + (x2 / a2) ** 2 - 1.0
     if f_at_lo_side or abs(res) > 1e-12:
-        # (near-)degenerate inside case, t -> -amin^2: the smallest-axis component is ill
-        # conditioned; put the point on the surface along that axis (sign of y's component)
-        if b0 == amin2:
-            x0 = math.copysign(a0 * math.sqrt(max(0.0, 1.0 - (x1 / a1) ** 2 - (x2 / a2) ** 2)), y0)
-        elif b1 == amin2:
-            x1 = math.copysign(a1 * math.sqrt(max(0.0, 1.0 - (x0 / a0) ** 2 - (x2 / a2) ** 2)), y1)
+        # (near-)degenerate inside case, t -> -amin^2: the components whose a_i^2 + t is tiny
+        # are ill conditioned (x_i = a_i^2 y_i / (a_i^2 + t)), the others are not.  Keep the
+        # well-conditioned ones and scale the ill-conditioned ones together (their ratios are
+        # those of y's) so that the point lies on the surface; if they are all zero (y on the
+        # plane of the smallest axes), fill the smallest axis, on the side of y's component
+        k0 = (b0 + t) <= 1e-6 * b0
+        k1 = (b1 + t) <= 1e-6 * b1
+        k2 = (b2 + t) <= 1e-6 * b2
+        if not (k0 or k1 or k2):
+            k0 = b0 == amin2
+            k1 = b1 == amin2 and not k0
+            k2 = b2 == amin2 and not (k0 or k1)
+        rest = 1.0 - ((x0 / a0) ** 2 if not k0 else 0.0) - ((x1 / a1) ** 2 if not k1 else 0.0) \
+            - ((x2 / a2) ** 2 if not k2 else 0.0)
+        if rest < 0.0:
+            rest = 0.0
+        # (their a_i are equal to within 1e-6, so x_i is proportional to y_i: use y, which
+        # cannot overflow like a_i^2 y_i / (a_i^2 + t) can)
+        q = (((y0 / a0) ** 2 if k0 else 0.0) + ((y1 / a1) ** 2 if k1 else 0.0)
+             + ((y2 / a2) ** 2 if k2 else 0.0))
+        if q > 1e-280:
+            lam = math.sqrt(rest / q)
+            if k0:
+                x0 = lam * y0
+            if k1:
+                x1 = lam * y1
+            if k2:
+                x2 = lam * y2
         else:
-            x2 = math.copysign(a2 * math.sqrt(max(0.0, 1.0 - (x0 / a0) ** 2 - (x1 / a1) ** 2)), y2)
+            if k1:
+                x1 = 0.0
+            if k2:
+                x2 = 0.0
+            if k0:
+                x0 = math.copysign(a0 * math.sqrt(rest), y0)
+            elif k1:
+                x1 = math.copysign(a1 * math.sqrt(rest), y1)
+            else:
+                x2 = math.copysign(a2 * math.sqrt(rest), y2)
     dist = math.sqrt((y0 - x0) ** 2 + (y1 - x1) ** 2 + (y2 - x2) ** 2)
     inside = (y0 / a0) ** 2 + (y1 / a1) ** 2 + (y2 / a2) ** 2 < 1.0
     return x0, x1, x2, (-dist if inside else dist)
