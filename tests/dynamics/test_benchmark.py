@@ -145,3 +145,23 @@ def test_package_docstring_example_builds_the_benchmark():
     ref = simulate(standard_benchmark(), h=5e-4)
     # the documented few lines and the packaged benchmark are the same model
     assert ns["res"].contact("head-ball")["force"].max() == ref.contact("head-ball")["force"].max()
+
+
+def test_kinematics_in_another_body_frame(cm):
+    # expressed in a body's own frame, frame=<its name> equals frame="body"; in another
+    # body's frame the vectors keep their norms and the position is relative to its origin
+    r = simulate(cm, h=BENCH_STEP_S, t_end=0.03)
+    pt = BENCHMARK["head_cg_m"]
+    own = r.point_kinematics("head", pt, frame="head")
+    body = r.point_kinematics("head", pt, frame="body")
+    for k in ("velocity", "acceleration", "angular_velocity", "angular_acceleration"):
+        assert np.allclose(own[k], body[k], rtol=1e-12, atol=1e-9)  # same rotation, round-off
+    assert np.allclose(own["position"], pt, atol=1e-12)
+    in_c7 = r.point_kinematics("head", pt, frame="C7")
+    w = r.point_kinematics("head", pt)
+    R, p = r.pose("C7")
+    assert np.allclose(np.linalg.norm(in_c7["acceleration"], axis=1),
+                       np.linalg.norm(w["acceleration"], axis=1), rtol=1e-12, atol=1e-9)
+    assert np.allclose(np.einsum("nij,nj->ni", R, in_c7["position"]) + p, w["position"], atol=1e-12)
+    with pytest.raises(ValueError, match=r"frame must be 'world', 'body', 'j211' or a body name"):
+        r.point_kinematics("head", pt, frame="skull")

@@ -167,9 +167,21 @@ class SimResult(Result):
                          ) -> dict[str, np.ndarray]:
         """Position (m), velocity (m/s), acceleration (m/s^2) of a body-fixed point and the
         body's angular velocity (rad/s) and acceleration (rad/s^2), each (N, 3), expressed in
-        ``frame``: "world"; "body" (the body frame; the position is then ``point_m``); or
+        ``frame``: "world"; "body" (the body frame; the position is then ``point_m``);
         "j211" (SAE J211 local axes x anterior, y right, z inferior, for a body whose frame is
-        upright x anterior, y left, z up — docs/frames.md)."""
+        upright x anterior, y left, z up — docs/frames.md); or the name of any body F: the
+        same absolute (inertial) quantities expressed in F's axes, the position relative to
+        F's origin (e.g. head kinematics in the T1 or vehicle frame)."""
+        if frame not in ("world", "body", "j211"):
+            if not isinstance(frame, str) or frame not in self.model.body_names:
+                raise ValueError(f"frame must be 'world', 'body', 'j211' or a body name "
+                                 f"({', '.join(self.model.body_names)}); got {frame!r}")
+            kin = self.point_kinematics(body, point_m, frame="world")
+            R_WF, p_WF = self.pose(frame)
+            R_FW = np.transpose(R_WF, (0, 2, 1))
+            out = {k: np.einsum("nij,nj->ni", R_FW, v) for k, v in kin.items() if k != "position"}
+            out["position"] = np.einsum("nij,nj->ni", R_FW, kin["position"] - p_WF)
+            return out
         frame = choice(frame, "frame", ("world", "body", "j211"))
         if frame == "j211":
             from ..frames import R_W_J211_UPRIGHT
