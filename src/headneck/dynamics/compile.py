@@ -7,8 +7,12 @@ recompiling anything.  Layouts (SI units):
 * bodies in topological order; ``parent`` (nb,) index or -1 for the world;
 * ``jpos`` (nb, 3) joint point in the parent frame, m; ``jrot`` (nb, 3, 3) joint frame -> parent;
   ``jaxis`` (nb, 2, 3) unit axes; ``mass`` (nb,) kg; ``cg`` (nb, 3) m; ``Ic`` (nb, 3, 3) kg*m^2;
-* ``rest`` (nv, 3): restraint k1, k3, c per velocity DOF (rad or m based units);
-* ``ct_par`` (nc, CT_NPAR): contact parameters (columns ``CT_*``);
+* ``rest`` (nv, RS_NCOL): restraint per velocity DOF (columns ``kernels.core.RS_*``: k1, k3,
+  c, range-of-motion limits and penalty, load and damping table indices, hysteresis; rad or m
+  based units);
+* ``ct_par`` (nc, CT_NPAR): contact parameters (columns ``kernels.core.CP_*`` and ``CT_*``:
+  shape points, radii, normal and extent, ellipsoid semi-axes and axes, capsule ends, law
+  constants, friction, maximum penetration); ``ct_int`` (nc, 4): body a, body b, law, pair;
 * ``pe_par`` (npe, 12): path element parameters (Kelvin: k N/m, c N*s/m, l0 m; ligament:
   slack m, c, scale; muscle: see ``kernels.core._muscle_force``);
 * state ``x = [q, v, activations]``.
