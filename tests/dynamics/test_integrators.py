@@ -9,7 +9,7 @@ import pytest
 
 from headneck.dynamics.builder import ModelBuilder, capsule, ellipsoid, linear, poly_restraint, sphere
 from headneck.dynamics.compile import compile_model
-from headneck.dynamics.simulate import DivergenceError, simulate
+from headneck.dynamics.simulate import DivergenceError, simulate, simulate_batch
 
 
 def _oscillator(k1=4.0, I=0.01, c=0.0):
@@ -38,7 +38,7 @@ def test_dopri5_error_control_and_dense_output(rtol):
     w = math.sqrt(4.0 / 0.01)
     # dense output at 10 kHz while the adaptive step is much longer than 0.1 ms
     r = simulate(cm, t_end=1.0, h=1e-3, method="dopri5", rtol=rtol, atol=rtol * 1e-3,
-                 fs_out=10_000.0)
+                 fs_out=10_000.0, dense_output="evaluate")
     err = np.max(np.abs(r.x[:, 0] - 0.2 * np.cos(w * r.t)))
     # global error ~ tolerance x (number of periods ~ 3): within 50x rtol relative to 0.2 rad
     assert err < 50 * rtol * 0.2
@@ -158,3 +158,46 @@ def test_penetration_deeper_than_the_shapes_stops_every_pair(shape_a, shape_b):
     with pytest.raises(DivergenceError, match="contact 'a-b'") as ei:
         simulate(b.build(), t_end=0.01, h=1e-5)
     assert ei.value.kind == "penetration"
+
+
+
+def test_dopri5_interpolated_outputs_match_evaluated_ones():
+    # the standard benchmark with the adaptive method: outputs between the step points from
+    # the cubic through the outputs at 0, 1/3, 2/3 and 1 of the step, against a full
+    # evaluation at every sample
+    from headneck.dynamics.benchmark import BENCHMARK, standard_benchmark
+    cm = compile_model(standard_benchmark())
+    kw = dict(method="dopri5", rtol=1e-6, atol=1e-8, h=1e-4)
+    a = simulate(cm, **kw)
+    b = simulate(cm, dense_output="evaluate", **kw)
+    assert a.settings["dense_output"] == "interpolate" and b.settings["dense_output"] == "evaluate"
+    assert a.n_evals < 0.75 * b.n_evals  # two evaluations per step instead of one per sample
+    assert np.array_equal(a.x, b.x)  # the state is the continuous extension either way
+    Fa, Fb = (r.contact("head-ball")["force"] for r in (a, b))
+    assert np.array_equal(Fa == 0.0, Fb == 0.0)  # contact start/end steps are evaluated
+    # cubic interpolation error O((w h)^4): on steps the error control keeps to rtol 1e-6 in
+    # the state it measured 3e-7 (force) and 6e-7 (angular acceleration) of the peaks; 1e-5
+    # leaves room for other machines' round-off in the step-size sequence
+    assert np.max(np.abs(Fa - Fb)) < 1e-5 * Fb.max()
+    for key in ("acceleration", "angular_acceleration"):
+        ka, kb = (r.point_kinematics("head", BENCHMARK["head_cg_m"])[key] for r in (a, b))
+        assert np.max(np.abs(ka - kb)) < 1e-5 * np.max(np.abs(kb)), key
+    ma, mb = (r.joint_load("C1-head")["moment"] for r in (a, b))
+    assert np.max(np.abs(ma - mb)) < 1e-5 * np.max(np.abs(mb))
+    R = a.pose("head")[0]
+    assert np.allclose(R @ np.transpose(R, (0, 2, 1)), np.eye(3), atol=1e-12)
+
+
+def test_dopri5_batch_peaks_equal_the_single_runs():
+    # the batch keeps only running peaks of the same (interpolated) output samples
+    from headneck.dynamics.benchmark import BENCHMARK, standard_benchmark
+    cm = compile_model(standard_benchmark())
+    kw = dict(method="dopri5", rtol=1e-6, atol=1e-8, h=1e-4)
+    r = simulate(cm, **kw)
+    b = simulate_batch(cm, np.repeat(cm.x0[None], 2, axis=0), **kw)
+    assert np.all(b.peak_contact_force("head-ball") == r.contact("head-ball")["force"].max())
+    k = r.point_kinematics("head", BENCHMARK["head_cg_m"])
+    hi = cm.body_index("head")
+    # the batch computes |alpha| in the kernel, the single run in numpy: round-off apart
+    assert np.allclose(b.peak_body_angacc[:, hi],
+                       np.linalg.norm(k["angular_acceleration"], axis=1).max(), rtol=1e-13)

@@ -393,12 +393,16 @@ def simulate(model, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S, method: st
     x0 : initial state (nx,) overriding the model's initial conditions.
     energy_limit : stop when kinetic + potential energy exceeds
         ``energy_limit * (|E(0)| + 1 J)`` (runaway energy).
-    dense_output : RK4 output samples that fall strictly inside a step:
-        "interpolate" (default) -- the state by cubic Hermite, every other output by the
+    dense_output : output samples that fall strictly inside a step:
+        "interpolate" (default) -- RK4: the state by cubic Hermite, every other output by the
         quadratic through the step's start, midpoint-stage and end outputs (no extra
-        derivative evaluation; steps in which a contact starts or ends are evaluated
-        exactly); "evaluate" -- one full derivative evaluation at the interpolated state per
-        sample.  Samples on step points are exact either way (docs/builder.md).
+        derivative evaluation); DOPRI5: the state by the method's 4th-order continuous
+        extension, and in steps holding three or more samples every other output by the
+        cubic through the outputs at the step's ends and at 1/3 and 2/3 of it (two extra
+        evaluations per step instead of one per sample).  Steps in which a contact starts or
+        ends are evaluated exactly.  "evaluate" -- one full derivative evaluation at the
+        interpolated state per sample.  Samples on step points are exact either way
+        (docs/builder.md).
 
     Raises DivergenceError naming the element and the time when the run diverges.
     """
@@ -426,7 +430,7 @@ def simulate(model, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S, method: st
                 "rtol": rtol if m == I.METHOD_DOPRI5 else None,
                 "atol": atol if m == I.METHOD_DOPRI5 else None,
                 "t_end_s": t_end, "fs_out_hz": fs_out,
-                "dense_output": dense_output if m == I.METHOD_RK4 else "evaluate"}
+                "dense_output": dense_output}
     return SimResult(value=t_end, name="simulation", unit="s", variant=mname, t=t_out, x=out_x,
                      body=out_b[:, :cm.nb], elem=out_e, model=cm, n_evals=int(nev),
                      settings=settings, source="headneck.dynamics (Featherstone 2008 ABA)")

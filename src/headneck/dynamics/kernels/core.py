@@ -1896,24 +1896,11 @@ def _contact_switches(sel, a, b, nc):
     return False
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
-def _interp_rows(sb2, sel, a, b, th, nc, nb, ob2, out_elem, r):
-    """Output row at the fraction th of an RK4 step: the quadratic through the step start
-    row (a), the midpoint row (slot 1: the mean of the two midpoint stages' rows, whose
-    states straddle the solution by -+h^2 x''/8, so their mean is O(h^3)) and the step end
-    row (b); O(h^3) like the row values.  Contact columns are kept >= 0.
-
-    sb2 (4, nb*BODY_OUT) and ob2 (n, nb*BODY_OUT) are flat views of the body rows (one flat
-    loop vectorises; the 3-D loop nest cost twice as much)."""
-    L0 = 2.0 * (th - 0.5) * (th - 1.0)
-    Lm = -4.0 * th * (th - 1.0)
-    L1 = 2.0 * th * (th - 0.5)
-    for c in range(sb2.shape[1]):
-        ob2[r, c] = L0 * sb2[a, c] + Lm * sb2[1, c] + L1 * sb2[b, c]
-    for c in range(sel.shape[1]):
-        out_elem[r, c] = L0 * sel[a, c] + Lm * sel[1, c] + L1 * sel[b, c]
-    # the interpolated R_WB is orthonormal only to O(h^3): restore it (Gram-Schmidt on its
-    # columns) so that frame changes keep vector norms
+@njit(cache=True, inline="always", error_model="numpy", _nrt=False)
+def _orthonormalise_rows(ob2, r, nb):
+    """Restore the orthonormality of the interpolated R_WB of every body in output row r
+    (Gram-Schmidt on its columns), so that frame changes keep vector norms: interpolation
+    keeps it only to the interpolation's order."""
     for i in range(nb):
         o = i * BODY_OUT
         x0, x1, x2 = ob2[r, o], ob2[r, o + 3], ob2[r, o + 6]
@@ -1934,6 +1921,57 @@ def _interp_rows(sb2, sel, a, b, th, nc, nb, ob2, out_elem, r):
         ob2[r, o], ob2[r, o + 3], ob2[r, o + 6] = x0, x1, x2
         ob2[r, o + 1], ob2[r, o + 4], ob2[r, o + 7] = y0, y1, y2
         ob2[r, o + 2], ob2[r, o + 5], ob2[r, o + 8] = z0, z1, z2
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _interp_rows(sb2, sel, a, b, th, nc, nb, ob2, out_elem, r):
+    """Output row at the fraction th of an RK4 step: the quadratic through the step start
+    row (a), the midpoint row (slot 1: the mean of the two midpoint stages' rows, whose
+    states straddle the solution by -+h^2 x''/8, so their mean is O(h^3)) and the step end
+    row (b); O(h^3) like the row values.  Contact columns are kept >= 0.
+
+    sb2 (4, nb*BODY_OUT) and ob2 (n, nb*BODY_OUT) are flat views of the body rows (one flat
+    loop vectorises; the 3-D loop nest cost twice as much)."""
+    L0 = 2.0 * (th - 0.5) * (th - 1.0)
+    Lm = -4.0 * th * (th - 1.0)
+    L1 = 2.0 * th * (th - 0.5)
+    for c in range(sb2.shape[1]):
+        ob2[r, c] = L0 * sb2[a, c] + Lm * sb2[1, c] + L1 * sb2[b, c]
+    for c in range(sel.shape[1]):
+        out_elem[r, c] = L0 * sel[a, c] + Lm * sel[1, c] + L1 * sel[b, c]
+    _orthonormalise_rows(ob2, r, nb)
+    for c in range(CT_OUT * nc):
+        if out_elem[r, c] < 0.0:
+            out_elem[r, c] = 0.0
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _dopri_dense(x, xn, k1, k3, k4, k5, k6, k7, hh, th, xt):
+    """State xt at the fraction th of an accepted Dormand-Prince step from x to xn (step hh,
+    s): the 4th-order continuous extension (Hairer et al. 1993, CONTD5)."""
+    for k in range(x.shape[0]):
+        r2 = xn[k] - x[k]
+        r3 = hh * k1[k] - r2
+        r4 = r2 - hh * k7[k] - r3
+        r5 = hh * (_D1 * k1[k] + _D3 * k3[k] + _D4 * k4[k] + _D5 * k5[k] + _D6 * k6[k] + _D7 * k7[k])
+        xt[k] = x[k] + th * (r2 + (1.0 - th) * (r3 + th * (r4 + (1.0 - th) * r5)))
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _interp_rows4(sb2, sel, a, b, th, nc, nb, ob2, out_elem, r):
+    """Output row at the fraction th of a Dormand-Prince step: the cubic through the rows at
+    the step start (slot a), th = 1/3 and 2/3 (slots 1, 2, evaluated at the dense-output
+    states) and the step end (slot b); O(h^4).  R_WB re-orthonormalised and contact columns
+    kept >= 0 as in ``_interp_rows``."""
+    L0 = -4.5 * (th - 1.0 / 3.0) * (th - 2.0 / 3.0) * (th - 1.0)
+    L1 = 13.5 * th * (th - 2.0 / 3.0) * (th - 1.0)
+    L2 = -13.5 * th * (th - 1.0 / 3.0) * (th - 1.0)
+    L3 = 4.5 * th * (th - 1.0 / 3.0) * (th - 2.0 / 3.0)
+    for c in range(sb2.shape[1]):
+        ob2[r, c] = L0 * sb2[a, c] + L1 * sb2[1, c] + L2 * sb2[2, c] + L3 * sb2[b, c]
+    for c in range(sel.shape[1]):
+        out_elem[r, c] = L0 * sel[a, c] + L1 * sel[1, c] + L2 * sel[2, c] + L3 * sel[b, c]
+    _orthonormalise_rows(ob2, r, nb)
     for c in range(CT_OUT * nc):
         if out_elem[r, c] < 0.0:
             out_elem[r, c] = 0.0
@@ -2100,7 +2138,8 @@ def run_one(mi, mf, x0, t_out, t_end, h, method, rtol, atol, h_min, quat_idx, e_
             for k in range(nx):
                 xn[k] = x[k] + hh * (_A71 * k1[k] + _A73 * k3[k] + _A74 * k4[k] + _A75 * k5[k]
                                      + _A76 * k6[k])
-            s = deriv(t + hh, xn, k7, mi, mf, W, NO, out_body, out_elem, ZERO, YES)
+            # the step end's outputs (slot nxt) are kept for the row interpolation
+            s = deriv(t + hh, xn, k7, mi, mf, W, interp, sbod, sel, nxt, YES)
             nev += 6
             err = 0.0
             finite = True
@@ -2125,23 +2164,36 @@ def run_one(mi, mf, x0, t_out, t_end, h, method, rtol, atol, h_min, quat_idx, e_
                     return nev
                 e_ke = st[3]
                 e_pe = st[4]
-                while j < n_out and t_out[j] <= tn + 1e-12 * max(tn, 1e-300):
+                jj = j
+                while jj < n_out and t_out[jj] <= tn + 1e-12 * max(tn, 1e-300):
+                    jj += 1
+                use_rows = False
+                if interp and jj - j >= 3:
+                    # three or more samples in the step: outputs at th = 1/3 and 2/3 (two
+                    # evaluations) and a cubic through them and the step's ends, unless a
+                    # contact starts or ends within the step (then every sample is evaluated)
+                    _dopri_dense(x, xn, k1, k3, k4, k5, k6, k7, hh, 1.0 / 3.0, xt)
+                    _normalise_quats(xt, quat_idx)
+                    deriv(t + hh / 3.0, xt, kd, mi, mf, W, YES, sbod, sel, ONE, NO)
+                    _dopri_dense(x, xn, k1, k3, k4, k5, k6, k7, hh, 2.0 / 3.0, xt)
+                    _normalise_quats(xt, quat_idx)
+                    deriv(t + 2.0 * hh / 3.0, xt, kd, mi, mf, W, YES, sbod, sel, TWO, NO)
+                    nev += 2
+                    use_rows = not _contact_switches(sel, cur, nxt, nc)
+                while j < jj:
                     th = (t_out[j] - t) / hh
                     if th > 1.0:
                         th = 1.0
-                    for k in range(nx):
-                        r1 = x[k]
-                        r2 = xn[k] - x[k]
-                        r3 = hh * k1[k] - r2
-                        r4 = r2 - hh * k7[k] - r3
-                        r5 = hh * (_D1 * k1[k] + _D3 * k3[k] + _D4 * k4[k] + _D5 * k5[k]
-                                   + _D6 * k6[k] + _D7 * k7[k])
-                        xt[k] = r1 + th * (r2 + (1.0 - th) * (r3 + th * (r4 + (1.0 - th) * r5)))
+                    _dopri_dense(x, xn, k1, k3, k4, k5, k6, k7, hh, th, xt)
                     _normalise_quats(xt, quat_idx)
                     r = _sample(j, reduce, out_body, out_elem)
-                    deriv(t_out[j], xt, k2, mi, mf, W, YES, out_body, out_elem, r, NO)
-                    nev += 1
+                    if use_rows:
+                        _interp_rows4(sb2, sel, cur, nxt, th, nc, nb, ob2, out_elem, r)
+                    else:
+                        deriv(t_out[j], xt, k2, mi, mf, W, YES, out_body, out_elem, r, NO)
+                        nev += 1
                     j = _finish_sample(j, reduce, out_x, xt, out_body, out_elem, pk_body, pk_elem, cg)
+                cur, nxt = nxt, cur
                 st[3] = e_ke
                 st[4] = e_pe
                 _normalise_quats(xn, quat_idx)
