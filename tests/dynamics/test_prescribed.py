@@ -101,3 +101,52 @@ def test_j211_load_cell_signs():
     # the load cell 17.78 mm above the condyles (docs/frames.md: My_oc = My_lc - D Fx)
     ld2 = r.joint_load_j211("OC", point_m=(0, 0, 0.01778))
     assert np.allclose(ld["moment"][:, 1], ld2["moment"][:, 1] - 0.01778 * ld2["force"][:, 0])
+
+
+def test_t1_driven_by_a_6dof_acceleration_history():
+    # a T1 on a 6-DOF joint driven by a crash-pulse-like linear ramp of x acceleration
+    # (velocity coordinates [w (child), v (child)]; no rotation, so child = world axes): the
+    # position is c t^3 / 6 exactly (RK4 is exact on cubics), and the joint carries the whole
+    # assembly: F_x = (m_T1 + m_head) a(t), M_y = z_head m_head a(t) about the joint point
+    c, m1, m2, zh = 4000.0, 1.0, 4.5, 0.1  # m/s^3 ramp: 40 g at 0.1 s
+    b = ModelBuilder("t1")
+    b.body("T1", mass_kg=m1, inertia_kg_m2=(0.005,) * 3)
+    b.body("head", mass_kg=m2, inertia_kg_m2=(0.02, 0.022, 0.017), cg_m=(0.0, 0.0, zh))
+    t = [0.0, 0.1]
+    b.sixdof("pulse", "world", "T1", prescribed=prescribed("acceleration", t, [[0, 0, 0, 0, 0, 0],
+                                                                            [0, 0, 0, c * 0.1, 0, 0]]))
+    b.joint("C7-head", "fixed", "T1", "head")
+    r = simulate(b.build(), t_end=0.1, h=1e-4, fs_out=1000.0)
+    p = r.point_kinematics("T1")["position"]
+    assert np.allclose(p[:, 0], c * r.t ** 3 / 6, atol=1e-12)
+    assert np.allclose(p[:, 1:], 0.0, atol=1e-15)
+    L = r.joint_load("pulse", frame="world")
+    a = c * r.t
+    assert np.allclose(L["force"][:, 0], (m1 + m2) * a, rtol=1e-10, atol=1e-9)
+    assert np.allclose(L["moment"][:, 1], zh * m2 * a, rtol=1e-10, atol=1e-9)
+
+
+def test_torso_rotating_about_the_hip_at_a_prescribed_rate():
+    # seed 003-style: a torso turning about the hip (y) at a prescribed angular velocity
+    # history; a rigid head on it follows: theta = integral of the rate, R_WT = R_y(theta)
+    w = [0.0, 5.0, 5.0]  # rad/s: ramp to 5 rad/s in 20 ms, then constant
+    ts = [0.0, 0.02, 0.1]
+    b = ModelBuilder("hip")
+    b.body("torso", mass_kg=30.0, inertia_kg_m2=(1.0, 1.2, 0.5), cg_m=(0, 0, 0.3))
+    b.revolute("hip", "world", "torso", axis=(0, 1, 0), prescribed=prescribed("velocity", ts, [[v] for v in w]))
+    r = simulate(b.build(), t_end=0.1, h=1e-4, fs_out=1000.0)
+    th = r.joint_coordinates("hip")[:, 0]
+    # the rate is the PCHIP cubic through the samples: on [0, 0.02] the Hermite cubic from 0
+    # to 5 rad/s with end slopes 300 rad/s^2 (Fritsch-Carlson end formula: ((2 h1 + h2) d1 -
+    # h1 d2) / (h1 + h2) with d1 = 250, d2 = 0) and 0 (a flat neighbouring interval), whose
+    # integral is h (v0 + v1) / 2 + h^2 (m0 - m1) / 12 = 0.05 + 0.01 rad; then 5 rad/s flat
+    # (no overshoot).  5e-6 rad: the acceleration is resampled 256x per interval and
+    # interpolated linearly, which loses (dt^2 / 12) * (jump of its slope, 6e4 rad/s^3) =
+    # 3e-5 rad/s of rate on the ramp, 2.4e-6 rad by 0.1 s
+    late = r.t >= 0.02
+    assert np.max(np.abs(th[late] - (0.06 + 5.0 * (r.t[late] - 0.02)))) < 5e-6
+    assert np.max(r.x[:, 1]) <= 5.0 + 1e-9  # the rate (state [q, v]) never exceeds the samples
+    R = r.pose("torso")[0]
+    Ry = np.stack([np.stack([np.cos(th), 0 * th, np.sin(th)], -1), np.stack([0 * th, 1 + 0 * th, 0 * th], -1),
+                   np.stack([-np.sin(th), 0 * th, np.cos(th)], -1)], 1)
+    assert np.allclose(R, Ry, atol=1e-12)

@@ -213,24 +213,35 @@ def _restraints(lst, n, what, jname):
     return list(lst)
 
 
-#: oversampling of spline-differentiated prescribed histories (points per input interval)
-PRESCRIBED_OVERSAMPLE = 8
+#: oversampling of spline-differentiated prescribed histories (points per input interval):
+#: the kernels interpolate the acceleration linearly, which loses (dt^2 / 12) * (jump of its
+#: slope) of velocity per interval; 8 to 256 points per interval, at most ~4096 per history
+#: for sparse breakpoints (a 3-point ramp then keeps its velocity to 6e-6 relative)
+PRESCRIBED_OVERSAMPLE_MIN = 8
+PRESCRIBED_OVERSAMPLE_MAX = 256
+PRESCRIBED_POINTS = 4096
 
 
 def _prescribed_acc(j):
     """(t, qdd (n, nv), q(0) or None, v(0) or None) of a joint's prescribed motion."""
-    from scipy.interpolate import CubicSpline
+    from scipy.interpolate import CubicSpline, PchipInterpolator
     pm = j.prescribed
     t = np.asarray(pm.time_s, float)
     vals = np.asarray(pm.values, float)
     if pm.kind == "acceleration":
         return t, vals, None, None
-    # C2 cubic spline through the samples, differentiated; sampled finely for the kernels
-    tf = np.interp(np.arange((len(t) - 1) * PRESCRIBED_OVERSAMPLE + 1) / PRESCRIBED_OVERSAMPLE,
-                   np.arange(len(t)), t)
-    sp = CubicSpline(t, vals, axis=0, bc_type="natural")
+    nover = int(np.clip(PRESCRIBED_POINTS // (len(t) - 1), PRESCRIBED_OVERSAMPLE_MIN,
+                        PRESCRIBED_OVERSAMPLE_MAX))
+    tf = np.interp(np.arange((len(t) - 1) * nover + 1) / nover, np.arange(len(t)), t)
     if pm.kind == "velocity":
+        # shape-preserving C1 cubic (PCHIP, Fritsch & Carlson 1980) through the samples: no
+        # overshoot at a ramp's corners (a C2 spline through 0, 5, 5 rad/s overshoots by 20 %),
+        # continuous acceleration; differentiated and sampled finely for the kernels
+        sp = PchipInterpolator(t, vals, axis=0)
         return tf, sp(tf, 1), None, sp(0.0)
+    # positions need a continuous second derivative: natural C2 cubic spline (smooth, densely
+    # sampled position histories, e.g. measured T1 trajectories, are what it is for)
+    sp = CubicSpline(t, vals, axis=0, bc_type="natural")
     return tf, sp(tf, 2), sp(0.0), sp(0.0, 1)
 
 

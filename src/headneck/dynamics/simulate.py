@@ -120,6 +120,17 @@ def path_lengths(model, x: np.ndarray) -> np.ndarray:
     return eo[base + 1: base + K.PE_OUT * len(cm.pe_names): K.PE_OUT].copy()
 
 
+def _energy_limit(cm: CompiledModel, energy_limit) -> float:
+    """The kernels' runaway-energy factor: inf (off) for None or for models with energy
+    sources (prescribed joints, external loads)."""
+    if energy_limit is None:
+        return math.inf
+    lim = positive(energy_limit, "energy_limit")
+    if np.any(cm.hasrest & 4) or cm.ext_int.shape[0] > 0:
+        return math.inf
+    return lim
+
+
 def _settings(method, h, rtol, atol, h_min, t_end, fs_out):
     method = choice(method, "method", ("rk4", "dopri5"))
     t_end = positive(t_end, "t_end")
@@ -378,7 +389,7 @@ class SimResult(Result):
 
 def simulate(model, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S, method: str = "rk4",
              fs_out: float = DEFAULT_FS_OUT_HZ, rtol: float = 1e-8, atol: float = 1e-10,
-             h_min: float = 1e-12, x0=None, energy_limit: float = 1e3,
+             h_min: float = 1e-12, x0=None, energy_limit: float | None = 1e3,
              dense_output: str = "interpolate") -> SimResult:
     """Simulate ``model`` from t = 0 to ``t_end`` (s).
 
@@ -392,7 +403,10 @@ def simulate(model, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S, method: st
     fs_out : output sample rate, Hz (samples at k/fs_out, independent of the step).
     x0 : initial state (nx,) overriding the model's initial conditions.
     energy_limit : stop when kinetic + potential energy exceeds
-        ``energy_limit * (|E(0)| + 1 J)`` (runaway energy).
+        ``energy_limit * (|E(0)| + 1 J)`` (runaway energy); None switches the check off.  It
+        is not applied to models with prescribed joints or external loads, which put energy
+        in legitimately (a sled at 50 km/h carries kJ); their divergence is caught by the
+        non-finite-state and penetration checks.
     dense_output : output samples that fall strictly inside a step:
         "interpolate" (default) -- RK4: the state by cubic Hermite, every other output by the
         quadratic through the step's start, midpoint-stage and end outputs (no extra
@@ -422,7 +436,7 @@ def simulate(model, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S, method: st
     mi, mf = cm.kernel_args()
     x = np.ascontiguousarray(x)
     nev = I.run_one(mi, mf, x, t_out, t_end, h, m, rtol, atol, h_min, cm.quat_idx,
-                    float(energy_limit), False, interp, out_x, out_b, out_e, np.zeros((1, 2)),
+                    _energy_limit(cm, energy_limit), False, interp, out_x, out_b, out_e, np.zeros((1, 2)),
                     np.zeros(1), cm.cg, stat)
     _raise_status(cm, stat)
     settings = {"method": mname, "step_s": h if m == I.METHOD_RK4 else None,
@@ -459,7 +473,7 @@ class BatchResult(Result):
 def simulate_batch(model, x0s, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S,
                    method: str = "rk4", fs_out: float = DEFAULT_FS_OUT_HZ, rtol: float = 1e-8,
                    atol: float = 1e-10, h_min: float = 1e-12, ct_par=None, pe_par=None,
-                   rest=None, energy_limit: float = 1e3, raise_on_error: bool = True,
+                   rest=None, energy_limit: float | None = 1e3, raise_on_error: bool = True,
                    threads: int | None = None, dense_output: str = "interpolate") -> BatchResult:
     """Run independent simulations in parallel on all cores (``threads``, default the CPU
     count; the compiled kernel releases the GIL, so a thread pool runs them concurrently).
@@ -496,6 +510,7 @@ def simulate_batch(model, x0s, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S,
     X0 = np.ascontiguousarray(X0)
     ne = cm.n_elem_out
     nbo = max(cm.nb, 1)
+    elim = _energy_limit(cm, energy_limit)
 
     def chunk(ks: range) -> None:
         # the kernel releases the GIL (nogil), so threads run simulations on all cores.  Each
@@ -509,7 +524,7 @@ def simulate_batch(model, x0s, *, t_end: float = 0.1, h: float = DEFAULT_STEP_S,
         for k in ks:
             mfs = mfl[:6] + (c(rb[k]), c(ctb[k]), c(peb[k])) + mfl[9:13] + (mf[13].copy(), mfl[14])
             I.run_one(mil, mfs, c(X0[k]), tl, t_end, h, m, rtol, atol, h_min, ql,
-                      float(energy_limit), True, interp, xe[k:k + 1], ob, oe, pk_b[k], pk_e[k],
+                      elim, True, interp, xe[k:k + 1], ob, oe, pk_b[k], pk_e[k],
                       cgl, st[k])
     nthreads = int(threads) if threads else (os.cpu_count() or 1)
     nthreads = max(1, min(nthreads, ns))

@@ -172,9 +172,11 @@ class PrescribedMotion(_Base):
     """Time histories that drive a joint (all its DOFs): ``values`` has one row per ``time_s``
     and one column per velocity coordinate (rad, m and their rates; for spherical / free /
     6dof joints only ``velocity`` or ``acceleration`` of the velocity coordinates — angular
-    velocity in the child frame, linear velocity in the child frame).  Position and velocity
-    histories are differentiated by cubic splines (scipy) into the acceleration the kernels
-    use; the joint's initial conditions are taken from the history at t = 0."""
+    velocity in the child frame, linear velocity in the child frame).  Accelerations are
+    interpolated linearly; velocity histories are differentiated through a shape-preserving
+    PCHIP cubic (no overshoot at corners), position histories through a natural C2 cubic
+    spline (for smooth, densely sampled trajectories); the joint's initial conditions are
+    taken from the history at t = 0."""
 
     kind: Literal["position", "velocity", "acceleration"]
     time_s: list[float] = Field(min_length=2)
