@@ -150,3 +150,32 @@ def test_torso_rotating_about_the_hip_at_a_prescribed_rate():
     Ry = np.stack([np.stack([np.cos(th), 0 * th, np.sin(th)], -1), np.stack([0 * th, 1 + 0 * th, 0 * th], -1),
                    np.stack([-np.sin(th), 0 * th, np.cos(th)], -1)], 1)
     assert np.allclose(R, Ry, atol=1e-12)
+
+
+def test_prescribed_from_accelerometer_includes_the_transport_term():
+    # a body driven round a circle of radius Rc at a rising rate w = w0 + al t (about z), its
+    # x axis tangent: an accelerometer block on it reads a = (al Rc, w^2 Rc, 0) and alpha =
+    # (0, 0, al).  Taken as accelerometer data (dv/dt = a - w x v) the body stays on the
+    # circle; taken naively as the derivative of the velocity coordinates it would spiral out
+    from headneck.dynamics.builder import prescribed_from_accelerometer
+    Rc, w0, al = 0.5, 4.0, 10.0
+    t = np.linspace(0.0, 0.4, 401)
+    w = w0 + al * t
+    pm = prescribed_from_accelerometer(t, np.c_[0 * t, 0 * t, al + 0 * t],
+                                       np.c_[al * Rc + 0 * t, w ** 2 * Rc, 0 * t],
+                                       angular_velocity0_rad_s=(0, 0, w0),
+                                       velocity0_m_s=(w0 * Rc, 0, 0))
+    b = ModelBuilder("circle")
+    b.body("sled", mass_kg=10.0, inertia_kg_m2=(1.0, 1.0, 1.0))
+    b.free("j", "sled", position_m=(0.0, -Rc, 0.0), prescribed=pm)
+    r = simulate(b.build(), t_end=0.4, h=1e-4, fs_out=1000.0)
+    p = r.point_kinematics("sled")["position"]
+    # 1e-8 m: RK4 at 0.1 ms on a smooth motion, and the 1e-12 integration of the sensor data
+    assert np.allclose(np.linalg.norm(p[:, :2], axis=1), Rc, atol=1e-8)
+    # turned by the integral of w: w0 t + al t^2 / 2 (heading of the body x axis)
+    R = r.pose("sled")[0]
+    th = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+    exact = np.angle(np.exp(1j * (w0 * r.t + 0.5 * al * r.t ** 2)))
+    assert np.allclose(np.angle(np.exp(1j * (th - exact))), 0.0, atol=1e-8)
+    with pytest.raises(ValueError, match=r"acceleration_m_s2 must have shape \(401, 3\)"):
+        prescribed_from_accelerometer(t, np.zeros((401, 3)), np.zeros((400, 3)))

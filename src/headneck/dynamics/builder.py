@@ -9,6 +9,8 @@ import functools
 import threading
 from typing import Any, Sequence
 
+import numpy as np
+
 from pydantic import ValidationError
 
 from .spec import (WORLD, BodySpec, CapsuleShape, ContactSpec, EllipsoidShape, TableLaw, ExternalLoadSpec, HertzLaw, HuntCrossleyLaw,
@@ -16,7 +18,7 @@ from .spec import (WORLD, BodySpec, CapsuleShape, ContactSpec, EllipsoidShape, T
                    MuscleSpec, PlaneShape, PrescribedMotion, RotRestraint, SensorSpec, SphereShape,
                    TransRestraint)
 
-__all__ = ["ModelBuilder", "prescribed", "ellipsoid", "capsule", "table_law", "CARRIAGE_MASS_KG", "poly_restraint", "trans_restraint", "sphere", "plane", "linear",
+__all__ = ["ModelBuilder", "prescribed", "prescribed_from_accelerometer", "ellipsoid", "capsule", "table_law", "CARRIAGE_MASS_KG", "poly_restraint", "trans_restraint", "sphere", "plane", "linear",
            "hertz", "hunt_crossley", "lankarani_nikravesh"]
 
 
@@ -56,6 +58,45 @@ def prescribed(kind: str, time_s, values) -> PrescribedMotion:
     if v.ndim == 1:
         v = v[:, None]
     return PrescribedMotion(kind=kind, time_s=[float(t) for t in time_s], values=v.tolist())
+
+
+def prescribed_from_accelerometer(time_s, angular_acceleration_rad_s2, acceleration_m_s2, *,
+                                  angular_velocity0_rad_s=(0.0, 0.0, 0.0),
+                                  velocity0_m_s=(0.0, 0.0, 0.0)) -> PrescribedMotion:
+    """A free / 6dof joint's prescribed motion from 6-DOF sensor data on the child body.
+
+    time_s (n,) s; angular_acceleration_rad_s2 (n, 3) and acceleration_m_s2 (n, 3): the
+    child-frame components of the body's angular acceleration and of its origin's
+    acceleration, as an accelerometer block on it reads them (gravity removed), e.g. a T1 sled
+    pulse; initial angular velocity (rad/s) and velocity (m/s), child frame.  The joint's
+    velocity coordinates [w, v] obey dw/dt = alpha and dv/dt = a - w x v (the transport term
+    an accelerometer includes); they are integrated here (scipy solve_ivp, DOP853, rtol
+    1e-12, inputs interpolated linearly) and returned as a ``velocity`` history.
+    """
+    from scipy.integrate import solve_ivp
+
+    from .._validate import as_float_array, as_time
+    t = as_time(time_s, "time_s")
+    al = as_float_array(angular_acceleration_rad_s2, "angular_acceleration_rad_s2", ndim=2)
+    ac = as_float_array(acceleration_m_s2, "acceleration_m_s2", ndim=2)
+    for nm, a in (("angular_acceleration_rad_s2", al), ("acceleration_m_s2", ac)):
+        if a.shape != (t.shape[0], 3):
+            raise ValueError(f"{nm} must have shape ({t.shape[0]}, 3) (one row per time_s "
+                             f"sample), got {a.shape}")
+    w0 = as_float_array(angular_velocity0_rad_s, "angular_velocity0_rad_s", ndim=1)
+    v0 = as_float_array(velocity0_m_s, "velocity0_m_s", ndim=1)
+    if w0.shape != (3,) or v0.shape != (3,):
+        raise ValueError("angular_velocity0_rad_s and velocity0_m_s need 3 components each")
+
+    def rhs(tt, y):
+        a_al = np.array([np.interp(tt, t, al[:, k]) for k in range(3)])
+        a_ac = np.array([np.interp(tt, t, ac[:, k]) for k in range(3)])
+        return np.concatenate([a_al, a_ac - np.cross(y[:3], y[3:])])
+    sol = solve_ivp(rhs, (t[0], t[-1]), np.concatenate([w0, v0]), method="DOP853", t_eval=t,
+                    rtol=1e-12, atol=1e-14, max_step=float(np.min(np.diff(t))))
+    if not sol.success:  # pragma: no cover - smooth linear ODE
+        raise ValueError(f"prescribed_from_accelerometer: integration failed: {sol.message}")
+    return PrescribedMotion(kind="velocity", time_s=t.tolist(), values=sol.y.T.tolist())
 
 
 @_plain_errors

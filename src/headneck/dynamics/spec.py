@@ -176,7 +176,13 @@ class PrescribedMotion(_Base):
     interpolated linearly; velocity histories are differentiated through a shape-preserving
     PCHIP cubic (no overshoot at corners), position histories through a natural C2 cubic
     spline (for smooth, densely sampled trajectories); the joint's initial conditions are
-    taken from the history at t = 0."""
+    taken from the history at t = 0.
+
+    For free / 6dof joints an ``acceleration`` history is the time derivative of the
+    child-frame velocity coordinates [w, v].  For a rotating child this differs from what an
+    accelerometer on it reads (the child-frame components of the point's acceleration,
+    dv/dt + w x v): give such data (e.g. a T1 6-DOF sled pulse measured on T1) through
+    ``builder.prescribed_from_accelerometer``, which integrates it into a velocity history."""
 
     kind: Literal["position", "velocity", "acceleration"]
     time_s: list[float] = Field(min_length=2)
