@@ -78,6 +78,11 @@ def test_divergence_runaway_energy_names_time():
     with pytest.raises(DivergenceError, match=r"runaway energy .* at t = ") as ei:
         simulate(cm, t_end=5.0, h=1e-3, energy_limit=100.0)
     assert ei.value.kind == "energy" and 0 < ei.value.time_s < 5.0
+    # switched off, the same run completes (the growth is real, not numerical)
+    r = simulate(cm, t_end=5.0, h=1e-3, energy_limit=None)
+    assert r.kinetic_energy.max() > 100.0 * (r.kinetic_energy[0] + r.potential_energy[0] + 1.0)
+    with pytest.raises(ValueError, match="energy_limit"):
+        simulate(cm, t_end=5.0, h=1e-3, energy_limit=-1.0)
 
 
 def test_divergence_penetration_names_contact():
