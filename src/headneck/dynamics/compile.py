@@ -421,24 +421,17 @@ def compile_model(spec: ModelSpec) -> CompiledModel:
         else:
             ct_int[k, 3] = {SphereShape: K.CG_SPHERE_PLANE, EllipsoidShape: K.CG_PLANE_ELLIPSOID,
                             CapsuleShape: K.CG_PLANE_CAPSULE}[type(sb)]
+            # (normal, disc radius, rectangle sizes and axis are checked by PlaneShape)
             nrm = np.asarray(sa.normal, float)
-            if np.linalg.norm(nrm) == 0:
-                raise ValueError(f"contact {c.name!r}: plane normal must be non-zero")
             nrm = nrm / np.linalg.norm(nrm)
             ct_par[k, 0:3] = sa.point_m
             ct_par[k, 11:14] = nrm
             if sa.extent == "disc":
-                if sa.radius_m is None or sa.radius_m <= 0:
-                    raise ValueError(f"contact {c.name!r}: a disc plane needs radius_m > 0")
                 ct_par[k, 14] = 1.0
                 ct_par[k, 15] = sa.radius_m
             elif sa.extent == "rectangle":
-                if sa.half_size_m is None or min(sa.half_size_m) <= 0:
-                    raise ValueError(f"contact {c.name!r}: a rectangle plane needs half_size_m > 0")
                 ax = np.asarray(sa.in_plane_axis, float)
                 ax = ax - ax.dot(nrm) * nrm
-                if np.linalg.norm(ax) < 1e-9:
-                    raise ValueError(f"contact {c.name!r}: in_plane_axis is parallel to the normal")
                 ct_par[k, 14] = 2.0
                 ct_par[k, 15] = sa.half_size_m[0]
                 ct_par[k, 16:19] = ax / np.linalg.norm(ax)

@@ -1095,10 +1095,9 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
                 s1 = V1[1] - P1[1]
                 s2 = V1[2] - P1[2]
                 if geom == CG_CAPSULE_SPHERE:
-                    ss = s0 * s0 + s1 * s1 + s2 * s2
-                    tt = (((P2[0] - P1[0]) * s0 + (P2[1] - P1[1]) * s1 + (P2[2] - P1[2]) * s2) / ss
-                          if ss > 0 else 0.0)
-                    tt = min(1.0, max(0.0, tt))
+                    # the segment point nearest the sphere centre (a segment of length 0)
+                    tt, ub = segment_closest(P1[0], P1[1], P1[2], s0, s1, s2,
+                                             P2[0], P2[1], P2[2], 0.0, 0.0, 0.0)
                 else:
                     # capsule b: segment from P2 to its end point; closest points of the two
                     _point_world_c(R, p, vb, bb, ct_par, ic, CP_ENDB, V1, V2)
@@ -1145,10 +1144,8 @@ def deriv(t, x, xd, mi, mf, W, rec, out_body, out_elem, row, commit):
                 s0 = V1[0] - P2[0]
                 s1 = V1[1] - P2[1]
                 s2 = V1[2] - P2[2]
-                ss = s0 * s0 + s1 * s1 + s2 * s2
-                tt = (((P1[0] - P2[0]) * s0 + (P1[1] - P2[1]) * s1 + (P1[2] - P2[2]) * s2) / ss
-                      if ss > 0 else 0.0)
-                tt = min(1.0, max(0.0, tt))
+                tt, ub = segment_closest(P2[0], P2[1], P2[2], s0, s1, s2,
+                                         P1[0], P1[1], P1[2], 0.0, 0.0, 0.0)
                 e0 = P2[0] + tt * s0 - P1[0]
                 e1 = P2[1] + tt * s1 - P1[1]
                 e2 = P2[2] + tt * s2 - P1[2]
